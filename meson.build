@@ -1,0 +1,51 @@
+project('demtrace', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 1.0.0',
+  default_options : ['c_std=c17', 'warning_level=2', 'buildtype=release',
+                     'b_ndebug=if-release'])
+
+# Bit-exact determinism: no contraction into FMA, no fast-math, no
+# reassociation. The golden traces depend on these flags; the build identity
+# recorded in every trace repeats them.
+fp_args = ['-ffp-contract=off', '-fno-fast-math', '-fno-associative-math']
+add_project_arguments(fp_args, language : 'c')
+add_project_arguments('-D_GNU_SOURCE', language : 'c')
+
+cc = meson.get_compiler('c')
+deps = [
+  dependency('sqlite3'),
+  dependency('libxxhash'),
+  dependency('libzstd'),
+  dependency('jansson'),
+  dependency('threads'),
+  cc.find_library('m', required : false),
+]
+
+inc = include_directories('include', 'src')
+
+# Each source folder appends its files here; the library is one archive.
+demtrace_sources = []
+subdir('src/engine')
+subdir('src/models')
+subdir('src/integrators')
+subdir('src/scene')
+subdir('src/kpi')
+subdir('src/trace')
+subdir('src/tools')
+
+build_flags = ' '.join(fp_args + get_option('c_args'))
+config = configuration_data()
+config.set_quoted('DT_VERSION', meson.project_version())
+config.set_quoted('DT_COMPILER', cc.get_id() + ' ' + cc.version())
+config.set_quoted('DT_BUILD_TYPE', get_option('buildtype'))
+config.set_quoted('DT_BUILD_FLAGS', build_flags)
+configure_file(output : 'dt_build_config.h', configuration : config)
+
+libdemtrace = static_library('demtrace', demtrace_sources,
+  include_directories : inc, dependencies : deps)
+demtrace_dep = declare_dependency(link_with : libdemtrace,
+  include_directories : inc, dependencies : deps)
+
+subdir('src/cli')
+subdir('tests')

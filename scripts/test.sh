@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The whole test suite: builds demtrace with -Werror, runs every test with
+# meson, then the unit tests again under ASan+UBSan, and prints one closing
+# line "N passed, N failed" adding up all test binaries.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh || exit 1
+
+build=${DT_BUILD_DIR:-build-test}
+asan=${DT_ASAN_BUILD_DIR:-build-asan}
+fail_setup() { echo "test: $1"; echo "0 passed, 1 failed"; exit 1; }
+
+[ -d "$build" ] || meson setup "$build" -Dwerror=true >/dev/null || fail_setup "meson setup failed"
+ninja -C "$build" >/dev/null || { ninja -C "$build"; fail_setup "build failed"; }
+meson test -C "$build" --num-processes 2 --print-errorlogs >"$build/test-summary.txt" 2>&1
+tail -n 12 "$build/test-summary.txt"
+
+if [ "${DT_SKIP_ASAN:-0}" != 1 ]; then
+    [ -d "$asan" ] || meson setup "$asan" -Dwerror=true -Db_sanitize=address,undefined \
+        -Db_lundef=false -Dbuildtype=debugoptimized >/dev/null || fail_setup "asan setup failed"
+    ninja -C "$asan" >/dev/null || { ninja -C "$asan"; fail_setup "asan build failed"; }
+    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    meson test -C "$asan" --suite unit --num-processes 2 --print-errorlogs \
+        >"$asan/test-summary.txt" 2>&1
+    tail -n 12 "$asan/test-summary.txt"
+    logs=("$build/meson-logs/testlog.json" "$asan/meson-logs/testlog.json")
+else
+    logs=("$build/meson-logs/testlog.json")
+fi
+/usr/bin/python3 scripts/count_tests.py "${logs[@]}"

@@ -1,0 +1,59 @@
+/*
+** Contact lists: the neighbour pairs within the skin, their force slots and
+** their history.
+**
+** A list is sorted by (i, j) and indexed by i (CSR): pairs of particle i are
+** start[i] .. start[i+1]-1 with increasing j. For particle-particle pairs
+** i < j; for particle-wall pairs j is the wall index. Each pair has its own
+** force slot, written only by the thread that evaluates that pair, so no two
+** threads ever write the same memory; particles then gather their slots in a
+** fixed order (see gather.c). History arrays exist only for what the scene
+** uses: rolling is NULL without rolling resistance, eepa NULL without EEPA.
+*/
+#ifndef DT_ENGINE_CONTACTS_H
+#define DT_ENGINE_CONTACTS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/* EEPA history of one contact (spec: models.md, EEPA). */
+typedef struct dt_eepa_state {
+    double delta_e;      /* plastic overlap of the envelope, fixes the adhesion branch */
+    double delta_p_m;    /* delta_p^m: offset of the current k_2 branch */
+    double delta_prev;   /* overlap at the previous evaluation */
+    double f_min;        /* adhesion branch: minimum force, N (from delta_e) */
+    double k_a;          /* adhesion branch stiffness (from delta_e) */
+    int32_t branch;      /* dt_eepa_branch of the previous evaluation */
+    int32_t pad;         /* keeps the canonical bytes free of holes */
+} dt_eepa_state;
+
+enum dt_eepa_branch { DT_EEPA_LOADING = 0, DT_EEPA_UNLOADING = 1, DT_EEPA_ADHESION = 2 };
+
+typedef struct dt_contact_list {
+    int count, capacity;
+    int32_t *i, *j;
+    int32_t *start;            /* [particle_count + 1] */
+    /* slots: results of the last force evaluation */
+    uint8_t *touching;         /* 1 while the contact is live */
+    double *force;             /* [3 count] force on i, N */
+    double *torque_i;          /* [3 count] torque on i, N m */
+    double *torque_j;          /* [3 count] torque on j; NULL for walls */
+    double *overlap;           /* delta, m (<= 0 when not touching) */
+    double *fn_elastic;        /* elastic normal force, N */
+    double *fn_total;          /* total normal force, N */
+    /* history, carried across rebuilds for pairs that stay live */
+    double *spring;            /* [3 count] tangential spring S (liggghts: displacement) */
+    double *rolling;           /* [3 count] rolling moment M, or NULL */
+    dt_eepa_state *eepa;       /* or NULL */
+} dt_contact_list;
+
+int dt_contact_list_reserve(dt_contact_list *list, int capacity,
+                            bool rolling, bool eepa, bool two_sided);
+void dt_contact_list_free(dt_contact_list *list);
+/* Reset pair k's slots and history to a fresh, non-touching contact. */
+void dt_contact_clear(dt_contact_list *list, int k);
+/* Copy pair `from` of `src` into pair `to` of `dst` (history and slots). */
+void dt_contact_copy(dt_contact_list *dst, int to, const dt_contact_list *src,
+                     int from);
+
+#endif

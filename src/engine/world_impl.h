@@ -1,0 +1,107 @@
+/*
+** The world's layout, shared by the engine's stages, the trace (which
+** serialises it) and the measurements (which read it). Only src/ includes
+** this; the public API is include/demtrace/world.h.
+**
+** The step pipeline (step.c) is:
+**   1. walls to the new time (pure function of time)
+**   2. neighbour lists rebuilt when something moved more than skin/2
+**   3. contact forces, one slot per pair (forces.c, parallel over pairs)
+**   4. gather in canonical order + integrate (gather.c, integrators/)
+** with the integrator choosing where 3 sits (integrators/integrator.h).
+*/
+#ifndef DT_ENGINE_WORLD_IMPL_H
+#define DT_ENGINE_WORLD_IMPL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "demtrace/world.h"
+#include "engine/contacts.h"
+#include "engine/state.h"
+
+struct dt_pool;
+struct dt_integrator;
+
+/* Everything the force kernel needs about one material pair, precomputed
+** once: the kernel never looks at the scene. */
+typedef struct dt_pair_params {
+    bool defined;
+    dt_model_kind model;
+    bool has_rolling;
+    double e_star;          /* E*, Pa */
+    double g_star;          /* G*, Pa */
+    double damp_normal;     /* 2 c_conv beta_n: F_n^d = damp_normal sqrt(m* k_n) rate */
+    double damp_tangential; /* 2 c_conv beta_t */
+    double friction;        /* mu_s */
+    double rolling_friction;/* mu_r (0 without rolling) */
+    /* EEPA (model == DT_MODEL_EEPA) */
+    double eepa_f0, eepa_lambda, eepa_m, eepa_chi, eepa_gamma, eepa_ksf;
+    double eepa_lambda_pow;  /* lambda_p^(1/m) */
+} dt_pair_params;
+
+/* Implementation details that differ between codes (models.md, Conventions). */
+typedef struct dt_convention_rules {
+    double damping_factor;       /* c_conv */
+    bool displacement_history;   /* liggghts: xi += v_t dt, S = -k_t xi */
+    bool limit_includes_damping; /* liggghts: |F_t| <= mu |F_n| with damping */
+    bool clamp_normal;           /* edem: total Hertz-Mindlin normal force >= 0 */
+} dt_convention_rules;
+
+extern const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT];
+
+/* Counters written into the trace's statistics. */
+typedef struct dt_world_stats {
+    uint64_t neighbour_builds;
+    uint64_t normal_clamps;      /* total normal force clamped at 0 */
+    uint64_t coulomb_slides;     /* tangential spring limited */
+} dt_world_stats;
+
+typedef struct dt_neighbour_grid {
+    double origin[3];
+    double cell_size;
+    int dims[3];
+    int cell_count, cell_capacity;
+    int32_t *cell_start;     /* [cell_count + 1] */
+    int32_t *cell_particle;  /* particles sorted by cell (stable: by id) */
+    int32_t *particle_cell;  /* [particle_count] */
+} dt_neighbour_grid;
+
+struct dt_world {
+    const dt_scene *scene;
+    dt_run_options options;
+    double dt;               /* s */
+    uint64_t step;           /* steps taken; time = step * dt */
+    const struct dt_integrator *integrator;
+    dt_convention_rules rules;
+
+    dt_particles particles;
+    int wall_count;
+    dt_wall *walls;
+    double gravity[3];       /* at the current force evaluation */
+
+    int material_count;
+    dt_pair_params *params;  /* [material_count^2], symmetric */
+    bool has_rolling, has_eepa;
+
+    dt_contact_list pp;      /* particle-particle */
+    int32_t *pp_rev_start;   /* [count + 1]: pairs in which k is j ... */
+    int32_t *pp_rev_pair;    /* ... sorted by i */
+    dt_contact_list pw;      /* particle-wall */
+    dt_contact_list scratch; /* the previous list during a rebuild */
+    dt_neighbour_grid grid;
+    double skin;             /* m */
+    bool needs_rebuild;
+
+    struct dt_pool *pool;
+    dt_world_stats stats;
+};
+
+/* Stage entry points (each in its own file). */
+int dt_neighbour_rebuild(dt_world *world);
+bool dt_neighbour_needs_rebuild(const dt_world *world);
+void dt_forces_evaluate(dt_world *world);
+void dt_walls_update(dt_world *world, double t);
+void dt_gravity_at(const dt_scene *scene, double t, double g[3]);
+
+#endif

@@ -1,0 +1,1 @@
+demtrace_sources += files('probes.c')

@@ -1,0 +1,21 @@
+/*
+** Material-level formulas shared by the scene loader and the engine
+** (spec: models.md, "Restitution and damping ratio" and "Time step").
+*/
+#include <math.h>
+
+#include "demtrace/scene.h"
+
+double dt_damping_ratio(double restitution)
+{
+    if (restitution >= 1.0) return 0.0;
+    double log_e = log(restitution);
+    return -log_e / sqrt(log_e * log_e + M_PI * M_PI);
+}
+
+double dt_rayleigh_time_step(double radius, double density,
+                             double shear_modulus, double poisson)
+{
+    return M_PI * radius * sqrt(density / shear_modulus) /
+           (0.1631 * poisson + 0.8766);
+}
