@@ -1,1 +1,12 @@
-demtrace_sources += files('errors.c')
+demtrace_sources += files(
+  'errors.c',
+  'pool.c',
+  'particles.c',
+  'walls.c',
+  'contact_list.c',
+  'neighbour.c',
+  'forces.c',
+  'gather.c',
+  'step.c',
+  'world.c',
+)

@@ -45,24 +45,37 @@ typedef struct dt_convention_rules {
     double damping_factor;       /* c_conv */
     bool displacement_history;   /* liggghts: xi += v_t dt, S = -k_t xi */
     bool limit_includes_damping; /* liggghts: |F_t| <= mu |F_n| with damping */
+    bool rotate_rolling;         /* re-project M into the new tangent plane */
     bool clamp_normal;           /* edem: total Hertz-Mindlin normal force >= 0 */
 } dt_convention_rules;
 
 extern const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT];
 
-/* Counters written into the trace's statistics. */
+/* Counters written into the trace's statistics (sums over workers are
+** integers, so their order does not matter). */
 typedef struct dt_world_stats {
     uint64_t neighbour_builds;
     uint64_t normal_clamps;      /* total normal force clamped at 0 */
-    uint64_t coulomb_slides;     /* tangential spring limited */
+    uint64_t coulomb_slides;     /* contact evaluations on the Coulomb limit */
 } dt_world_stats;
 
+/* What one worker found in a phase; padded to its own cache line. */
+typedef struct dt_worker_scratch {
+    uint64_t slides, clamps;
+    double max_displacement2;  /* since the last neighbour build, m^2 */
+    int first_nonfinite;       /* lowest particle id with a non-finite state, or -1 */
+    char pad[36];
+} dt_worker_scratch;
+
+/* Cells of side >= the largest diameter + skin, over the particles'
+** bounding box at build time; particles in a cell are in id order. */
 typedef struct dt_neighbour_grid {
     double origin[3];
     double cell_size;
     int dims[3];
     int cell_count, cell_capacity;
     int32_t *cell_start;     /* [cell_count + 1] */
+    int32_t *cell_cursor;    /* [cell_count] scratch of the counting sort */
     int32_t *cell_particle;  /* particles sorted by cell (stable: by id) */
     int32_t *particle_cell;  /* [particle_count] */
 } dt_neighbour_grid;
@@ -88,18 +101,21 @@ struct dt_world {
     int32_t *pp_rev_start;   /* [count + 1]: pairs in which k is j ... */
     int32_t *pp_rev_pair;    /* ... sorted by i */
     dt_contact_list pw;      /* particle-wall */
-    dt_contact_list scratch; /* the previous list during a rebuild */
+    dt_contact_list pp_old;  /* the previous lists during a rebuild */
+    dt_contact_list pw_old;
     dt_neighbour_grid grid;
+    struct dt_neighbour_work *neighbour_work; /* per-worker build buffers */
     double skin;             /* m */
     bool needs_rebuild;
 
     struct dt_pool *pool;
+    dt_worker_scratch *worker;  /* [pool size] */
     dt_world_stats stats;
 };
 
 /* Stage entry points (each in its own file). */
 int dt_neighbour_rebuild(dt_world *world);
-bool dt_neighbour_needs_rebuild(const dt_world *world);
+void dt_neighbour_free(dt_world *world);
 void dt_forces_evaluate(dt_world *world);
 void dt_walls_update(dt_world *world, double t);
 void dt_gravity_at(const dt_scene *scene, double t, double g[3]);

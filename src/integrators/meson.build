@@ -1,1 +1,1 @@
-demtrace_sources += files()
+demtrace_sources += files('integrator.c', 'explicit_euler.c', 'symplectic_euler.c', 'velocity_verlet.c')

@@ -1,1 +1,1 @@
-demtrace_sources += files('material.c')
+demtrace_sources += files('material.c', 'conventions.c')

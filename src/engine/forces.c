@@ -1,0 +1,198 @@
+/*
+** Contact forces: every listed pair's force into its own slot.
+**
+** Workers own contiguous ranges of the particle-particle list (by pair
+** index) and of the particles (for their wall contacts); a slot is written
+** by exactly one worker, so the slots, and everything gathered from them,
+** are the same bits for any number of workers. In the non-deterministic
+** mode the kernels also add their forces straight into the particles'
+** accumulators with atomics, in whatever order the schedule produces.
+**
+** One kernel per (eepa, rolling) combination is instantiated from the
+** inline contact law with constant flags and chosen once per world.
+*/
+#include "engine/atomic_add.h"
+#include "engine/pool.h"
+#include "engine/world_impl.h"
+#include "models/contact_law.h"
+
+#include <math.h>
+#include <stddef.h>
+
+typedef struct force_counts {
+    uint64_t slides, clamps;
+} force_counts;
+
+static void add_to_particle(dt_particles *p, int k, const double f[3], const double t[3])
+{
+    dt_atomic_add(&p->fx[k], f[0]);
+    dt_atomic_add(&p->fy[k], f[1]);
+    dt_atomic_add(&p->fz[k], f[2]);
+    dt_atomic_add(&p->tx[k], t[0]);
+    dt_atomic_add(&p->ty[k], t[1]);
+    dt_atomic_add(&p->tz[k], t[2]);
+}
+
+static inline void particle_pairs(dt_world *world, int begin, int end,
+                                  const bool eepa, const bool rolling,
+                                  force_counts *counts)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pp = &world->pp;
+    const bool direct = world->options.nondeterministic;
+    const int materials = world->material_count;
+    for (int k = begin; k < end; k++) {
+        int i = pp->i[k], j = pp->j[k];
+        double d[3] = {p->px[j] - p->px[i], p->py[j] - p->py[i], p->pz[j] - p->pz[i]};
+        double ri = p->radius[i], rj = p->radius[j], sum = ri + rj;
+        double d2 = dt_dot3(d, d);
+        if (d2 >= sum * sum) {
+            if (pp->touching[k]) dt_contact_clear(pp, k);
+            continue;
+        }
+        double dist = sqrt(d2);
+        dt_contact_geometry g;
+        for (int c = 0; c < 3; c++) g.n[c] = d[c] / dist;
+        g.overlap = sum - dist;
+        g.r_eff = ri * rj / sum;
+        double mi = p->mass[i], mj = p->mass[j];
+        g.m_eff = mi * mj / (mi + mj);
+        double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
+        double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wj[3] = {p->wx[j], p->wy[j], p->wz[j]};
+        double wi_n[3], wj_n[3];
+        dt_cross3(wi, g.n, wi_n);
+        dt_cross3(wj, g.n, wj_n);
+        g.v_rel[0] = (p->vx[i] - p->vx[j]) + arm_i * wi_n[0] + arm_j * wj_n[0];
+        g.v_rel[1] = (p->vy[i] - p->vy[j]) + arm_i * wi_n[1] + arm_j * wj_n[1];
+        g.v_rel[2] = (p->vz[i] - p->vz[j]) + arm_i * wi_n[2] + arm_j * wj_n[2];
+        for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c] - wj[c];
+
+        const dt_pair_params *params = &world->params[p->material[i] * materials + p->material[j]];
+        dt_contact_memory mem = {&pp->spring[3 * k], rolling ? &pp->rolling[3 * k] : NULL,
+                                 eepa ? &pp->eepa[k] : NULL};
+        dt_contact_result r;
+        dt_contact_law(params, &world->rules, &g, mem, world->dt, eepa, rolling, &r);
+        counts->slides += (uint64_t)r.slides;
+        counts->clamps += (uint64_t)r.clamped;
+
+        double n_ft[3];
+        dt_cross3(g.n, r.f_t, n_ft);
+        double *f = &pp->force[3 * k], *ti = &pp->torque_i[3 * k], *tj = &pp->torque_j[3 * k];
+        for (int c = 0; c < 3; c++) {
+            f[c] = -r.fn_total * g.n[c] + r.f_t[c];
+            ti[c] = arm_i * n_ft[c] + r.moment[c];
+            tj[c] = arm_j * n_ft[c] - r.moment[c];
+        }
+        pp->touching[k] = 1;
+        pp->overlap[k] = g.overlap;
+        pp->fn_elastic[k] = r.fn_elastic;
+        pp->fn_total[k] = r.fn_total;
+        if (direct) {
+            double minus_f[3] = {-f[0], -f[1], -f[2]};
+            add_to_particle(p, i, f, ti);
+            add_to_particle(p, j, minus_f, tj);
+        }
+    }
+}
+
+static inline void wall_contacts(dt_world *world, int begin, int end,
+                                 const bool eepa, const bool rolling,
+                                 force_counts *counts)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pw = &world->pw;
+    const bool direct = world->options.nondeterministic;
+    const int materials = world->material_count;
+    for (int i = begin; i < end; i++) {
+        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
+            const dt_wall *wall = &world->walls[pw->j[k]];
+            double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
+            double distance = dt_wall_nearest_point(wall, x, nearest);
+            double ri = p->radius[i];
+            if (distance >= ri) {
+                if (pw->touching[k]) dt_contact_clear(pw, k);
+                continue;
+            }
+            dt_contact_geometry g;
+            if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
+                for (int c = 0; c < 3; c++) g.n[c] = -wall->normal[c];
+            } else {
+                for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) / distance;
+            }
+            g.overlap = ri - distance;
+            g.r_eff = ri;
+            g.m_eff = p->mass[i];
+            double arm = ri - 0.5 * g.overlap;
+            double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wi_n[3];
+            dt_cross3(wi, g.n, wi_n);
+            g.v_rel[0] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
+            g.v_rel[1] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
+            g.v_rel[2] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
+            for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c];
+
+            int wall_material = wall->material >= 0 ? wall->material : p->material[i];
+            const dt_pair_params *params = &world->params[p->material[i] * materials + wall_material];
+            dt_contact_memory mem = {&pw->spring[3 * k], rolling ? &pw->rolling[3 * k] : NULL,
+                                     eepa ? &pw->eepa[k] : NULL};
+            dt_contact_result r;
+            dt_contact_law(params, &world->rules, &g, mem, world->dt, eepa, rolling, &r);
+            counts->slides += (uint64_t)r.slides;
+            counts->clamps += (uint64_t)r.clamped;
+
+            double n_ft[3];
+            dt_cross3(g.n, r.f_t, n_ft);
+            double *f = &pw->force[3 * k], *ti = &pw->torque_i[3 * k];
+            for (int c = 0; c < 3; c++) {
+                f[c] = -r.fn_total * g.n[c] + r.f_t[c];
+                ti[c] = arm * n_ft[c] + r.moment[c];
+            }
+            pw->touching[k] = 1;
+            pw->overlap[k] = g.overlap;
+            pw->fn_elastic[k] = r.fn_elastic;
+            pw->fn_total[k] = r.fn_total;
+            if (direct) add_to_particle(p, i, f, ti);
+        }
+    }
+}
+
+typedef void (*force_kernel)(dt_world *world, int worker, int workers, force_counts *counts);
+
+#define DT_FORCE_KERNEL(name, eepa, rolling)                                        \
+    static void name(dt_world *world, int worker, int workers, force_counts *counts) \
+    {                                                                              \
+        int begin, end;                                                            \
+        dt_pool_range(world->pp.count, worker, workers, &begin, &end);             \
+        particle_pairs(world, begin, end, eepa, rolling, counts);                  \
+        dt_pool_range(world->particles.count, worker, workers, &begin, &end);      \
+        wall_contacts(world, begin, end, eepa, rolling, counts);                   \
+    }
+DT_FORCE_KERNEL(kernel_hertz, false, false)
+DT_FORCE_KERNEL(kernel_hertz_rolling, false, true)
+DT_FORCE_KERNEL(kernel_eepa, true, false)
+DT_FORCE_KERNEL(kernel_eepa_rolling, true, true)
+
+/* Indexed by [has_eepa][has_rolling]. */
+static const force_kernel kernels[2][2] = {
+    {kernel_hertz, kernel_hertz_rolling},
+    {kernel_eepa, kernel_eepa_rolling},
+};
+
+typedef struct force_task {
+    dt_world *world;
+    force_kernel kernel;
+} force_task;
+
+static void run_forces(void *context, int worker, int workers)
+{
+    force_task *task = context;
+    force_counts counts = {0, 0};
+    task->kernel(task->world, worker, workers, &counts);
+    task->world->worker[worker].slides += counts.slides;
+    task->world->worker[worker].clamps += counts.clamps;
+}
+
+void dt_forces_evaluate(dt_world *world)
+{
+    force_task task = {world, kernels[world->has_eepa][world->has_rolling]};
+    dt_pool_run(world->pool, run_forces, &task);
+}

@@ -1,0 +1,337 @@
+/*
+** Neighbour search: a cell grid and Verlet lists with a skin.
+**
+** A pair (i, j) is listed when the gap between the two surfaces is below the
+** skin at build time; the lists stay valid until a particle has moved skin/2
+** (two particles closing on each other) or a particle and a wall together
+** have moved the skin. Each build:
+**   1. bins the particles into cells (counting sort, stable in id order);
+**   2. per worker, over a contiguous range of i, collects the candidates
+**      j > i from the 27 surrounding cells and sorts them by j, and the walls
+**      within reach;
+**   3. concatenates the workers' lists in worker order (so the list is sorted
+**      by (i, j) whatever the number of workers) and carries the history of
+**      every pair that was touching from the old list (a merge per i);
+**   4. builds the reverse index (pairs where k is j, sorted by i) that the
+**      canonical gather needs.
+** The result does not depend on the number of workers.
+*/
+#include "engine/pool.h"
+#include "engine/world_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct worker_buffer {
+    int32_t *pairs;       /* j of every candidate pair, i in worker order */
+    int pair_count, pair_capacity;
+    int32_t *walls;
+    int wall_count, wall_capacity;
+    int oom;
+} worker_buffer;
+
+typedef struct dt_neighbour_work {
+    int workers;
+    worker_buffer *buffer;
+    int32_t *pair_count_of;   /* [particles] candidates of each i */
+    int32_t *wall_count_of;
+    int capacity;             /* of the per-particle arrays */
+} dt_neighbour_work;
+
+static int push(int32_t **array, int *count, int *capacity, int32_t value)
+{
+    if (*count == *capacity) {
+        int bigger = *capacity ? 2 * *capacity : 1024;
+        int32_t *grown = realloc(*array, sizeof(int32_t) * (size_t)bigger);
+        if (!grown) return -1;
+        *array = grown;
+        *capacity = bigger;
+    }
+    (*array)[(*count)++] = value;
+    return 0;
+}
+
+static void sort_ascending(int32_t *a, int n)
+{
+    for (int k = 1; k < n; k++) {
+        int32_t v = a[k];
+        int m = k - 1;
+        while (m >= 0 && a[m] > v) { a[m + 1] = a[m]; m--; }
+        a[m + 1] = v;
+    }
+}
+
+static double largest_radius(const dt_particles *p)
+{
+    double r = 0;
+    for (int k = 0; k < p->count; k++)
+        if (p->radius[k] > r) r = p->radius[k];
+    return r;
+}
+
+/* Step 1. Returns -1 when out of memory. */
+static int bin_particles(dt_world *world)
+{
+    dt_particles *p = &world->particles;
+    dt_neighbour_grid *g = &world->grid;
+    int n = p->count;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    const double *pos[3] = {p->px, p->py, p->pz};
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < n; k++) {
+            if (pos[c][k] < lo[c]) lo[c] = pos[c][k];
+            if (pos[c][k] > hi[c]) hi[c] = pos[c][k];
+        }
+    double cell = 2 * largest_radius(p) + world->skin;
+    /* Keep the grid at most ~2 cells per particle: a bed spread thinly over
+    ** a large box would otherwise allocate mostly empty cells. */
+    for (;;) {
+        long long cells = 1;
+        for (int c = 0; c < 3; c++) {
+            g->dims[c] = (int)floor((hi[c] - lo[c]) / cell) + 1;
+            cells *= g->dims[c];
+        }
+        if (cells <= 2LL * n + 64) break;
+        cell *= 1.25;
+    }
+    for (int c = 0; c < 3; c++) g->origin[c] = lo[c];
+    g->cell_size = cell;
+    g->cell_count = g->dims[0] * g->dims[1] * g->dims[2];
+    if (g->cell_count + 1 > g->cell_capacity) {
+        int capacity = g->cell_count + 1;
+        int32_t *start = realloc(g->cell_start, sizeof(int32_t) * (size_t)capacity);
+        if (start) g->cell_start = start;
+        int32_t *cursor = realloc(g->cell_cursor, sizeof(int32_t) * (size_t)capacity);
+        if (cursor) g->cell_cursor = cursor;
+        if (!start || !cursor) return -1;
+        g->cell_capacity = capacity;
+    }
+    memset(g->cell_start, 0, sizeof(int32_t) * (size_t)(g->cell_count + 1));
+    double inv = 1.0 / cell;
+    for (int k = 0; k < n; k++) {
+        int cx = (int)((p->px[k] - lo[0]) * inv);
+        int cy = (int)((p->py[k] - lo[1]) * inv);
+        int cz = (int)((p->pz[k] - lo[2]) * inv);
+        if (cx >= g->dims[0]) cx = g->dims[0] - 1;
+        if (cy >= g->dims[1]) cy = g->dims[1] - 1;
+        if (cz >= g->dims[2]) cz = g->dims[2] - 1;
+        int id = (cz * g->dims[1] + cy) * g->dims[0] + cx;
+        g->particle_cell[k] = id;
+        g->cell_start[id + 1]++;
+    }
+    for (int c = 0; c < g->cell_count; c++) g->cell_start[c + 1] += g->cell_start[c];
+    int32_t *fill = g->cell_cursor;
+    memcpy(fill, g->cell_start, sizeof(int32_t) * (size_t)g->cell_count);
+    for (int k = 0; k < n; k++) g->cell_particle[fill[g->particle_cell[k]]++] = k;
+    return 0;
+}
+
+/* Step 2 for one worker. */
+static void collect_candidates(void *context, int worker, int workers)
+{
+    dt_world *world = context;
+    const dt_particles *p = &world->particles;
+    const dt_neighbour_grid *g = &world->grid;
+    dt_neighbour_work *work = world->neighbour_work;
+    worker_buffer *buf = &work->buffer[worker];
+    buf->pair_count = buf->wall_count = 0;
+    buf->oom = 0;
+    int begin, end;
+    dt_pool_range(p->count, worker, workers, &begin, &end);
+    double skin = world->skin;
+    for (int i = begin; i < end; i++) {
+        int cell = g->particle_cell[i];
+        int cx = cell % g->dims[0];
+        int cy = (cell / g->dims[0]) % g->dims[1];
+        int cz = cell / (g->dims[0] * g->dims[1]);
+        int first = buf->pair_count;
+        for (int z = cz - 1; z <= cz + 1; z++) {
+            if (z < 0 || z >= g->dims[2]) continue;
+            for (int y = cy - 1; y <= cy + 1; y++) {
+                if (y < 0 || y >= g->dims[1]) continue;
+                for (int x = cx - 1; x <= cx + 1; x++) {
+                    if (x < 0 || x >= g->dims[0]) continue;
+                    int c = (z * g->dims[1] + y) * g->dims[0] + x;
+                    for (int s = g->cell_start[c]; s < g->cell_start[c + 1]; s++) {
+                        int j = g->cell_particle[s];
+                        if (j <= i) continue;
+                        double dx = p->px[j] - p->px[i];
+                        double dy = p->py[j] - p->py[i];
+                        double dz = p->pz[j] - p->pz[i];
+                        double reach = p->radius[i] + p->radius[j] + skin;
+                        if (dx * dx + dy * dy + dz * dz < reach * reach)
+                            buf->oom |= push(&buf->pairs, &buf->pair_count, &buf->pair_capacity, j);
+                    }
+                }
+            }
+        }
+        sort_ascending(buf->pairs + first, buf->pair_count - first);
+        work->pair_count_of[i] = buf->pair_count - first;
+
+        int first_wall = buf->wall_count;
+        double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
+        for (int w = 0; w < world->wall_count; w++) {
+            double distance = dt_wall_nearest_point(&world->walls[w], x, nearest);
+            if (distance < p->radius[i] + skin)
+                buf->oom |= push(&buf->walls, &buf->wall_count, &buf->wall_capacity, w);
+        }
+        work->wall_count_of[i] = buf->wall_count - first_wall;
+    }
+}
+
+static int prefix_starts(dt_contact_list *list, const int32_t *count_of, int n)
+{
+    if (!list->start) {
+        list->start = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        if (!list->start) return -1;
+    }
+    list->start[0] = 0;
+    for (int k = 0; k < n; k++) list->start[k + 1] = list->start[k] + count_of[k];
+    list->count = list->start[n];
+    return 0;
+}
+
+/* Carry history into `to` (new list, pairs of particle i) from `from`
+** (old list), both sorted by j within i. */
+static void carry_history(dt_contact_list *to, const dt_contact_list *from, int i)
+{
+    int a = from->count ? from->start[i] : 0, a_end = from->count ? from->start[i + 1] : 0;
+    for (int k = to->start[i]; k < to->start[i + 1]; k++) {
+        while (a < a_end && from->j[a] < to->j[k]) a++;
+        if (a < a_end && from->j[a] == to->j[k] && from->touching[a])
+            dt_contact_copy(to, k, from, a);
+        else
+            dt_contact_clear(to, k);
+    }
+}
+
+/* Step 3 for one worker: copy its candidates into place, carry history. */
+static void assemble(void *context, int worker, int workers)
+{
+    dt_world *world = context;
+    dt_neighbour_work *work = world->neighbour_work;
+    const worker_buffer *buf = &work->buffer[worker];
+    int begin, end;
+    dt_pool_range(world->particles.count, worker, workers, &begin, &end);
+    if (begin == end) return;
+    memcpy(world->pp.j + world->pp.start[begin], buf->pairs, sizeof(int32_t) * (size_t)buf->pair_count);
+    memcpy(world->pw.j + world->pw.start[begin], buf->walls, sizeof(int32_t) * (size_t)buf->wall_count);
+    for (int i = begin; i < end; i++) {
+        for (int k = world->pp.start[i]; k < world->pp.start[i + 1]; k++) world->pp.i[k] = i;
+        for (int k = world->pw.start[i]; k < world->pw.start[i + 1]; k++) world->pw.i[k] = i;
+        carry_history(&world->pp, &world->pp_old, i);
+        carry_history(&world->pw, &world->pw_old, i);
+    }
+}
+
+static int ensure_work(dt_world *world)
+{
+    int n = world->particles.count;
+    int workers = dt_pool_size(world->pool);
+    dt_neighbour_work *work = world->neighbour_work;
+    if (!work) {
+        work = calloc(1, sizeof *work);
+        if (!work) return -1;
+        work->workers = workers;
+        work->buffer = calloc((size_t)workers, sizeof *work->buffer);
+        work->pair_count_of = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        work->wall_count_of = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        world->grid.cell_particle = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        world->grid.particle_cell = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        world->pp_rev_start = malloc(sizeof(int32_t) * (size_t)(n + 1));
+        world->neighbour_work = work;
+        if (!work->buffer || !work->pair_count_of || !work->wall_count_of ||
+            !world->grid.cell_particle || !world->grid.particle_cell || !world->pp_rev_start)
+            return -1;
+    }
+    return 0;
+}
+
+/* The list that was current becomes the old one; the new one reuses the
+** old one's storage. */
+static void swap_lists(dt_contact_list *a, dt_contact_list *b)
+{
+    dt_contact_list t = *a;
+    *a = *b;
+    *b = t;
+}
+
+static int reserve_like(dt_world *world, dt_contact_list *list, int count, bool two_sided)
+{
+    if (count <= list->capacity) return 0;
+    int capacity = count + count / 2 + 64;
+    return dt_contact_list_reserve(list, capacity, world->has_rolling, world->has_eepa, two_sided);
+}
+
+/* Step 4: pairs in which k is j, in increasing i (a stable counting sort of
+** the pair indices by j). */
+static int build_reverse_index(dt_world *world)
+{
+    int n = world->particles.count;
+    dt_contact_list *pp = &world->pp;
+    int32_t *rs = world->pp_rev_start;
+    memset(rs, 0, sizeof(int32_t) * (size_t)(n + 1));
+    for (int k = 0; k < pp->count; k++) rs[pp->j[k] + 1]++;
+    for (int k = 0; k < n; k++) rs[k + 1] += rs[k];
+    int32_t *grown = realloc(world->pp_rev_pair, sizeof(int32_t) * (size_t)(pp->count + 1));
+    if (!grown) return -1;
+    world->pp_rev_pair = grown;
+    int32_t *cursor = world->neighbour_work->pair_count_of;
+    memcpy(cursor, rs, sizeof(int32_t) * (size_t)n);
+    for (int k = 0; k < pp->count; k++) grown[cursor[pp->j[k]]++] = k;
+    return 0;
+}
+
+int dt_neighbour_rebuild(dt_world *world)
+{
+    if (ensure_work(world)) return -1;
+    int n = world->particles.count;
+    if (n == 0) return 0;
+    if (bin_particles(world)) return -1;
+    dt_pool_run(world->pool, collect_candidates, world);
+    dt_neighbour_work *work = world->neighbour_work;
+    for (int w = 0; w < work->workers; w++)
+        if (work->buffer[w].oom) return -1;
+
+    swap_lists(&world->pp, &world->pp_old);
+    swap_lists(&world->pw, &world->pw_old);
+    if (prefix_starts(&world->pp, work->pair_count_of, n)) return -1;
+    if (prefix_starts(&world->pw, work->wall_count_of, n)) return -1;
+    if (reserve_like(world, &world->pp, world->pp.count, true)) return -1;
+    if (reserve_like(world, &world->pw, world->pw.count, false)) return -1;
+    dt_pool_run(world->pool, assemble, world);
+    if (build_reverse_index(world)) return -1;
+
+    dt_particles *p = &world->particles;
+    memcpy(p->ref_x, p->px, sizeof(double) * (size_t)n);
+    memcpy(p->ref_y, p->py, sizeof(double) * (size_t)n);
+    memcpy(p->ref_z, p->pz, sizeof(double) * (size_t)n);
+    for (int w = 0; w < world->wall_count; w++)
+        memcpy(world->walls[w].ref_point, world->walls[w].point, sizeof(double[3]));
+    world->stats.neighbour_builds++;
+    world->needs_rebuild = false;
+    return 0;
+}
+
+void dt_neighbour_free(dt_world *world)
+{
+    dt_neighbour_work *work = world->neighbour_work;
+    if (work) {
+        for (int w = 0; w < work->workers; w++) {
+            free(work->buffer[w].pairs);
+            free(work->buffer[w].walls);
+        }
+        free(work->buffer);
+        free(work->pair_count_of);
+        free(work->wall_count_of);
+        free(work);
+    }
+    free(world->grid.cell_start);
+    free(world->grid.cell_cursor);
+    free(world->grid.cell_particle);
+    free(world->grid.particle_cell);
+    free(world->pp_rev_start);
+    free(world->pp_rev_pair);
+    world->neighbour_work = NULL;
+}

@@ -1,0 +1,130 @@
+/*
+** Fork-join worker pool (see pool.h).
+**
+** Workers sleep on a condition variable between tasks, but spin briefly
+** first: a DEM step runs a few short parallel phases, and waking a sleeping
+** thread costs more than a whole phase on a small bed. The generation
+** counter tells a worker that a new task was posted.
+*/
+#include "engine/pool.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <stdbool.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+
+#define SPIN_ITERATIONS 20000
+
+struct dt_pool {
+    int workers;
+    pthread_t *threads;
+    pthread_mutex_t mutex;
+    pthread_cond_t wake;
+    dt_pool_task task;
+    void *context;
+    atomic_uint generation;   /* incremented for each posted task */
+    atomic_int remaining;     /* helper workers still running the task */
+    atomic_bool stopping;
+};
+
+typedef struct worker_start {
+    dt_pool *pool;
+    int index;
+} worker_start;
+
+static void cpu_relax(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
+static void *worker_main(void *arg)
+{
+    worker_start start = *(worker_start *)arg;
+    free(arg);
+    dt_pool *pool = start.pool;
+    unsigned seen = 0;
+    for (;;) {
+        unsigned generation;
+        int spins = 0;
+        while ((generation = atomic_load_explicit(&pool->generation, memory_order_acquire)) == seen &&
+               spins < SPIN_ITERATIONS) {
+            cpu_relax();
+            spins++;
+        }
+        if (generation == seen) {
+            pthread_mutex_lock(&pool->mutex);
+            while ((generation = atomic_load(&pool->generation)) == seen)
+                pthread_cond_wait(&pool->wake, &pool->mutex);
+            pthread_mutex_unlock(&pool->mutex);
+        }
+        seen = generation;
+        if (atomic_load(&pool->stopping)) return NULL;
+        pool->task(pool->context, start.index, pool->workers);
+        atomic_fetch_sub_explicit(&pool->remaining, 1, memory_order_release);
+    }
+}
+
+dt_pool *dt_pool_create(int workers)
+{
+    if (workers < 1) workers = 1;
+    dt_pool *pool = calloc(1, sizeof *pool);
+    if (!pool) return NULL;
+    pool->workers = workers;
+    pthread_mutex_init(&pool->mutex, NULL);
+    pthread_cond_init(&pool->wake, NULL);
+    if (workers == 1) return pool;
+    pool->threads = calloc((size_t)workers, sizeof *pool->threads);
+    if (!pool->threads) { free(pool); return NULL; }
+    for (int w = 1; w < workers; w++) {
+        worker_start *start = malloc(sizeof *start);
+        if (!start) abort();
+        start->pool = pool;
+        start->index = w;
+        if (pthread_create(&pool->threads[w], NULL, worker_main, start) != 0) abort();
+    }
+    return pool;
+}
+
+void dt_pool_destroy(dt_pool *pool)
+{
+    if (!pool) return;
+    if (pool->workers > 1) {
+        atomic_store(&pool->stopping, true);
+        pthread_mutex_lock(&pool->mutex);
+        atomic_fetch_add(&pool->generation, 1);
+        pthread_cond_broadcast(&pool->wake);
+        pthread_mutex_unlock(&pool->mutex);
+        for (int w = 1; w < pool->workers; w++) pthread_join(pool->threads[w], NULL);
+        free(pool->threads);
+    }
+    pthread_mutex_destroy(&pool->mutex);
+    pthread_cond_destroy(&pool->wake);
+    free(pool);
+}
+
+int dt_pool_size(const dt_pool *pool) { return pool->workers; }
+
+void dt_pool_run(dt_pool *pool, dt_pool_task task, void *context)
+{
+    if (pool->workers == 1) {
+        task(context, 0, 1);
+        return;
+    }
+    pool->task = task;
+    pool->context = context;
+    atomic_store_explicit(&pool->remaining, pool->workers - 1, memory_order_relaxed);
+    pthread_mutex_lock(&pool->mutex);
+    atomic_fetch_add_explicit(&pool->generation, 1, memory_order_release);
+    pthread_cond_broadcast(&pool->wake);
+    pthread_mutex_unlock(&pool->mutex);
+    task(context, 0, pool->workers);
+    /* More workers than cores must still finish: yield once spinning has
+    ** not helped, so that a descheduled worker gets the core. */
+    for (int spins = 0; atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0; spins++) {
+        if (spins < SPIN_ITERATIONS) cpu_relax();
+        else sched_yield();
+    }
+}

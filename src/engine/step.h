@@ -1,0 +1,16 @@
+/* The step pipeline's entry points used when a world is created or
+** restored (see step.c). */
+#ifndef DT_ENGINE_STEP_H
+#define DT_ENGINE_STEP_H
+
+#include "engine/world_impl.h"
+
+/* Walls and gravity to time t (s); neighbour lists rebuilt when outdated. */
+int dt_world_prepare_forces(dt_world *world, double t, dt_error *err);
+
+/* One force evaluation into the particles' force arrays without moving
+** anything: velocity Verlet needs the forces at t = 0 before its first
+** half kick. */
+void dt_world_evaluate_initial_forces(dt_world *world);
+
+#endif

@@ -1,0 +1,72 @@
+/*
+** Time integrators: where in the step the forces are evaluated and how
+** positions and velocities advance around that evaluation.
+**
+** Each integrator is a table entry with two per-particle-range stages: one
+** before the force evaluation and one after it. A stage returns the largest
+** squared displacement since the last neighbour build among the particles
+** it moved (0 when it moved none), which decides the next rebuild.
+**
+** Forces (and velocity-dependent damping) are evaluated once per step:
+**   explicit_euler    at (x_n, v_n), t_n;   x_n+1 = x_n + v_n dt, v_n+1 = v_n + a_n dt
+**   symplectic_euler  at (x_n, v_n), t_n;   v_n+1 = v_n + a_n dt, x_n+1 = x_n + v_n+1 dt
+**   velocity_verlet   at (x_n+1, v_n+1/2), t_n+1: v_n+1/2 = v_n + a_n dt/2,
+**                     x_n+1 = x_n + v_n+1/2 dt, then v_n+1 = v_n+1/2 + a_n+1 dt/2
+**                     (damping sees the half-step velocity, as in LIGGGHTS)
+*/
+#ifndef DT_INTEGRATORS_INTEGRATOR_H
+#define DT_INTEGRATORS_INTEGRATOR_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "engine/world_impl.h"
+
+typedef double (*dt_integrator_stage)(dt_world *world, int begin, int end);
+
+typedef struct dt_integrator {
+    dt_integrator_kind kind;
+    const char *name;
+    const char *force_evaluation;  /* where damping is evaluated, for reports */
+    bool forces_after_drift;       /* forces at t_n+1 (and once at t = 0) */
+    dt_integrator_stage before_forces;  /* NULL: nothing */
+    dt_integrator_stage after_forces;
+} dt_integrator;
+
+extern const dt_integrator dt_explicit_euler;
+extern const dt_integrator dt_symplectic_euler;
+extern const dt_integrator dt_velocity_verlet;
+
+const dt_integrator *dt_integrator_for(dt_integrator_kind kind);
+
+/* v += a h and omega += alpha h for particles [begin, end). */
+static inline void dt_kick(dt_particles *p, int begin, int end, double h)
+{
+    for (int k = begin; k < end; k++) {
+        double s = p->inv_mass[k] * h;
+        p->vx[k] += p->fx[k] * s;
+        p->vy[k] += p->fy[k] * s;
+        p->vz[k] += p->fz[k] * s;
+        double r = p->inv_inertia[k] * h;
+        p->wx[k] += p->tx[k] * r;
+        p->wy[k] += p->ty[k] * r;
+        p->wz[k] += p->tz[k] * r;
+    }
+}
+
+/* x += v h; returns the largest squared displacement since the last build. */
+static inline double dt_drift(dt_particles *p, int begin, int end, double h)
+{
+    double max2 = 0.0;
+    for (int k = begin; k < end; k++) {
+        p->px[k] += p->vx[k] * h;
+        p->py[k] += p->vy[k] * h;
+        p->pz[k] += p->vz[k] * h;
+        double dx = p->px[k] - p->ref_x[k], dy = p->py[k] - p->ref_y[k], dz = p->pz[k] - p->ref_z[k];
+        double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > max2) max2 = d2;
+    }
+    return max2;
+}
+
+#endif

@@ -1,0 +1,87 @@
+/*
+** The contact law: from the geometry of one live contact and its history to
+** the normal, tangential and rolling forces (spec: models.md).
+**
+** One inline function serves particle-particle and particle-wall contacts
+** and every model; the `eepa` and `rolling` flags are compile-time constants
+** at each call site (forces.c instantiates one kernel per combination), so a
+** scene without adhesion or rolling runs none of that code.
+*/
+#ifndef DT_MODELS_CONTACT_LAW_H
+#define DT_MODELS_CONTACT_LAW_H
+
+#include <stdbool.h>
+
+#include "engine/contacts.h"
+#include "engine/world_impl.h"
+#include "models/eepa.h"
+#include "models/hertz_mindlin.h"
+#include "models/rolling_c.h"
+#include "models/tangential.h"
+#include "models/vec3.h"
+
+typedef struct dt_contact_geometry {
+    double n[3];        /* unit normal from i towards j */
+    double overlap;     /* delta > 0, m */
+    double r_eff;       /* R*, m */
+    double m_eff;       /* m*, kg */
+    double v_rel[3];    /* velocity of i relative to j at the contact point */
+    double w_rel[3];    /* omega_i - omega_j */
+} dt_contact_geometry;
+
+typedef struct dt_contact_result {
+    double fn_elastic;  /* N, repulsive > 0 */
+    double fn_total;    /* N, elastic + viscous (clamped by convention) */
+    double f_t[3];      /* tangential force on i, N */
+    double moment[3];   /* rolling moment on i, N m (0 without rolling) */
+    int slides, clamped;
+} dt_contact_result;
+
+typedef struct dt_contact_memory {
+    double *spring;         /* [3] */
+    double *rolling;        /* [3] or NULL */
+    dt_eepa_state *eepa;    /* or NULL */
+} dt_contact_memory;
+
+static inline void dt_contact_law(const dt_pair_params *pp,
+                                  const dt_convention_rules *rules,
+                                  const dt_contact_geometry *g,
+                                  dt_contact_memory mem, double dt,
+                                  const bool eepa, const bool rolling,
+                                  dt_contact_result *out)
+{
+    double k_n, f_min = 0.0, k_t_scale = 1.0;
+    bool is_eepa = eepa && pp->model == DT_MODEL_EEPA;
+    if (is_eepa) {
+        out->fn_elastic = dt_eepa_normal(pp, g->r_eff, g->overlap, mem.eepa, &k_n, &f_min);
+        k_t_scale = pp->eepa_ksf;
+    } else {
+        out->fn_elastic = dt_hertz_normal(pp, g->r_eff, g->overlap, &k_n);
+    }
+    double rate = dt_dot3(g->v_rel, g->n);  /* overlap growth, > 0 approaching */
+    out->fn_total = out->fn_elastic + pp->damp_normal * sqrt(g->m_eff * k_n) * rate;
+    out->clamped = 0;
+    if (!is_eepa && rules->clamp_normal && out->fn_total < 0.0) {
+        out->fn_total = 0.0;
+        out->clamped = 1;
+    }
+
+    double k_t = k_t_scale * 8.0 * pp->g_star * sqrt(g->r_eff * g->overlap);
+    double v_t[3];
+    dt_tangential_part(g->v_rel, g->n, v_t);
+    double coulomb = pp->friction * (out->fn_elastic - f_min);
+    out->slides = dt_tangential_force(rules, mem.spring, g->n, v_t, k_t,
+                                      pp->damp_tangential * sqrt(g->m_eff * k_t),
+                                      coulomb, out->fn_total, dt, out->f_t);
+
+    out->moment[0] = out->moment[1] = out->moment[2] = 0.0;
+    if (rolling && pp->has_rolling) {
+        double basis = rules->limit_includes_damping ? fabs(out->fn_total)
+                                                     : out->fn_elastic - f_min;
+        double limit = pp->rolling_friction * g->r_eff * basis;
+        dt_rolling_moment(rules, mem.rolling, g->n, g->w_rel, k_t, g->r_eff, limit, dt);
+        for (int c = 0; c < 3; c++) out->moment[c] = mem.rolling[c];
+    }
+}
+
+#endif

@@ -1,0 +1,34 @@
+/*
+** The conventions table (spec: models.md, Conventions): the implementation
+** details in which codes differ for the "same" model, one row per code.
+** Where a code's behaviour is not documented publicly the row follows edem;
+** docs/conventions.md says which entries those are.
+*/
+#include "engine/world_impl.h"
+
+/* sqrt(5/6) rounded to double. */
+#define SQRT_5_6 0.9128709291752769
+
+const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
+    [DT_CONVENTION_EDEM] = {
+        .damping_factor = SQRT_5_6,
+        .displacement_history = false,
+        .limit_includes_damping = false,
+        .rotate_rolling = true,
+        .clamp_normal = true,
+    },
+    [DT_CONVENTION_PFC] = {
+        .damping_factor = 1.0,
+        .displacement_history = false,
+        .limit_includes_damping = false,
+        .rotate_rolling = true,
+        .clamp_normal = false,
+    },
+    [DT_CONVENTION_LIGGGHTS] = {
+        .damping_factor = SQRT_5_6,
+        .displacement_history = true,
+        .limit_includes_damping = true,
+        .rotate_rolling = false,
+        .clamp_normal = false,
+    },
+};

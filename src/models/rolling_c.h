@@ -1,0 +1,28 @@
+/*
+** Rolling resistance type C: an elastic-perfectly-plastic spring on the
+** bending rotation, no damping (spec: models.md).
+**
+**   k_r = k_t R*^2,  M = rotate(M_prev) - k_r dtheta_b,  |M| <= limit
+**   dtheta_b = (w_rel - (w_rel . n) n) dt
+*/
+#ifndef DT_MODELS_ROLLING_C_H
+#define DT_MODELS_ROLLING_C_H
+
+#include "engine/world_impl.h"
+#include "models/vec3.h"
+
+/* moment: the stored M on i, updated in place. */
+static inline void dt_rolling_moment(const dt_convention_rules *rules,
+                                     double moment[3], const double n[3],
+                                     const double w_rel[3], double k_t,
+                                     double r_eff, double limit, double dt)
+{
+    if (rules->rotate_rolling) dt_rotate_into_plane(moment, n);
+    double bend[3];
+    dt_tangential_part(w_rel, n, bend);
+    double k_r = k_t * r_eff * r_eff;
+    for (int c = 0; c < 3; c++) moment[c] -= k_r * bend[c] * dt;
+    dt_limit_length(moment, limit > 0.0 ? limit : 0.0);
+}
+
+#endif
