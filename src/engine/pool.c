@@ -4,23 +4,28 @@
 ** Workers sleep on a condition variable between tasks, but spin briefly
 ** first: a DEM step runs a few short parallel phases, and waking a sleeping
 ** thread costs more than a whole phase on a small bed. The generation
-** counter tells a worker that a new task was posted.
+** counter tells a worker that a new task was posted. With more workers than
+** cores nobody spins: a spinning thread would hold the core that the
+** thread it waits for needs.
 */
 #include "engine/pool.h"
 
 #include <pthread.h>
-#include <sched.h>
 #include <stdbool.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #define SPIN_ITERATIONS 20000
 
 struct dt_pool {
     int workers;
+    int spin;                 /* spin iterations before sleeping; 0 when
+                              ** there are more workers than cores */
     pthread_t *threads;
     pthread_mutex_t mutex;
     pthread_cond_t wake;
+    pthread_cond_t done;      /* the last helper finished (when not spinning) */
     dt_pool_task task;
     void *context;
     atomic_uint generation;   /* incremented for each posted task */
@@ -50,7 +55,7 @@ static void *worker_main(void *arg)
         unsigned generation;
         int spins = 0;
         while ((generation = atomic_load_explicit(&pool->generation, memory_order_acquire)) == seen &&
-               spins < SPIN_ITERATIONS) {
+               spins < pool->spin) {
             cpu_relax();
             spins++;
         }
@@ -63,7 +68,11 @@ static void *worker_main(void *arg)
         seen = generation;
         if (atomic_load(&pool->stopping)) return NULL;
         pool->task(pool->context, start.index, pool->workers);
-        atomic_fetch_sub_explicit(&pool->remaining, 1, memory_order_release);
+        if (atomic_fetch_sub_explicit(&pool->remaining, 1, memory_order_acq_rel) == 1 && pool->spin == 0) {
+            pthread_mutex_lock(&pool->mutex);
+            pthread_cond_signal(&pool->done);
+            pthread_mutex_unlock(&pool->mutex);
+        }
     }
 }
 
@@ -73,8 +82,11 @@ dt_pool *dt_pool_create(int workers)
     dt_pool *pool = calloc(1, sizeof *pool);
     if (!pool) return NULL;
     pool->workers = workers;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    pool->spin = cores >= workers ? SPIN_ITERATIONS : 0;
     pthread_mutex_init(&pool->mutex, NULL);
     pthread_cond_init(&pool->wake, NULL);
+    pthread_cond_init(&pool->done, NULL);
     if (workers == 1) return pool;
     pool->threads = calloc((size_t)workers, sizeof *pool->threads);
     if (!pool->threads) { free(pool); return NULL; }
@@ -102,6 +114,7 @@ void dt_pool_destroy(dt_pool *pool)
     }
     pthread_mutex_destroy(&pool->mutex);
     pthread_cond_destroy(&pool->wake);
+    pthread_cond_destroy(&pool->done);
     free(pool);
 }
 
@@ -121,10 +134,14 @@ void dt_pool_run(dt_pool *pool, dt_pool_task task, void *context)
     pthread_cond_broadcast(&pool->wake);
     pthread_mutex_unlock(&pool->mutex);
     task(context, 0, pool->workers);
-    /* More workers than cores must still finish: yield once spinning has
-    ** not helped, so that a descheduled worker gets the core. */
-    for (int spins = 0; atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0; spins++) {
-        if (spins < SPIN_ITERATIONS) cpu_relax();
-        else sched_yield();
+    if (pool->spin) {
+        while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0) cpu_relax();
+        return;
     }
+    /* More workers than cores: sleep until the last helper signals, so that
+    ** waiting never takes a core from a worker that still runs. */
+    pthread_mutex_lock(&pool->mutex);
+    while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0)
+        pthread_cond_wait(&pool->done, &pool->mutex);
+    pthread_mutex_unlock(&pool->mutex);
 }

@@ -1,1 +1,1 @@
-demtrace_sources += files()
+demtrace_sources += files('canonical.c')

@@ -26,3 +26,14 @@ void collision_scene(dt_scene *scene, const collision_setup *setup);
 dt_eepa_params ore_eepa(double pull_off_force);
 
 #endif
+
+/* Scene C: a sphere R = 5 mm (G 100 MPa, nu 0.25, rho 3900, mu_s 0.2, e 0.1)
+** dropped from 17.5 mm onto the plane z = 0 under g cos(theta); at t_tilt
+** gravity gains its component g sin(theta) along +x. dt = 1e-5 s. */
+void rolling_scene(dt_scene *scene, double rolling_friction, double theta_deg,
+                   double t_tilt, dt_integrator_kind integrator);
+
+/* A bed of `count` spheres (R 1 mm +- 10 %) on a jittered lattice with random
+** velocities, falling under gravity into a box of five planes; model and
+** rolling as asked. For determinism and performance tests. */
+void falling_bed(dt_scene *scene, int count, dt_model_kind model, bool rolling, uint64_t seed);

@@ -1,0 +1,75 @@
+/*
+** Canonical state bytes and the per-step state hash (spec: trace.md, "What a
+** step's hash covers").
+**
+** The canonical bytes of a state are five field groups, each a fixed layout
+** of little-endian values in particle-id order:
+**   positions   px[0..n), py[0..n), pz[0..n)                 (doubles)
+**   velocities  vx.., vy.., vz..
+**   rotations   wx.., wy.., wz..
+**   walls       per wall: point[3], velocity[3]
+**   contacts    every live contact, particle pairs first sorted by (i, j),
+**               then wall contacts sorted by (i, wall): u32 i, u32 j (wall
+**               contacts: j | 0x80000000), spring[3], then rolling[3] when
+**               the scene has rolling resistance, then the EEPA history
+**               (delta_e, delta_p^m, delta_prev, F_min, k_a: doubles;
+**               branch: i32; 4 zero bytes) when it has EEPA.
+** Each group is hashed with XXH3-64. The step hash is XXH3-64 of a 32-byte
+** header (the ASCII tag "demtrace", format version u32, particle count u32,
+** step u64, wall count u32, live contact count u32) followed by the five
+** group hashes in the order above: a two-level hash, so that a divergence
+** can be attributed to the group that diverged while each byte is hashed
+** once.
+**
+** Floating-point values are hashed as their IEEE-754 bits, so -0.0 and 0.0
+** differ and every NaN payload is itself.
+*/
+#ifndef DT_TRACE_CANONICAL_H
+#define DT_TRACE_CANONICAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "engine/world_impl.h"
+
+#define DT_CANONICAL_VERSION 1u
+#define DT_CONTACT_WALL_FLAG 0x80000000u
+
+typedef enum dt_field_group {
+    DT_GROUP_POSITIONS = 0,
+    DT_GROUP_VELOCITIES,
+    DT_GROUP_ROTATIONS,
+    DT_GROUP_WALLS,
+    DT_GROUP_CONTACTS,
+    DT_GROUP_COUNT
+} dt_field_group;
+
+typedef struct dt_state_hash {
+    uint64_t step;
+    uint64_t state;                   /* the step hash */
+    uint64_t group[DT_GROUP_COUNT];
+} dt_state_hash;
+
+/* A growable byte buffer reused from step to step. */
+typedef struct dt_bytes {
+    unsigned char *data;
+    size_t size, capacity;
+} dt_bytes;
+
+int dt_bytes_reserve(dt_bytes *b, size_t capacity);
+int dt_bytes_append(dt_bytes *b, const void *data, size_t size);
+void dt_bytes_free(dt_bytes *b);
+
+const char *dt_field_group_name(dt_field_group group);
+
+/* Bytes of one live-contact record of this world. */
+size_t dt_contact_record_size(const dt_world *world);
+
+/* The contacts group's bytes into `out` (cleared first); returns the number
+** of live contacts, or -1 when out of memory. */
+long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
+
+/* Hash the world's current state; `scratch` holds the contacts' bytes. */
+int dt_state_hash_compute(const dt_world *world, dt_bytes *scratch, dt_state_hash *out);
+
+#endif

@@ -1,0 +1,85 @@
+/*
+** Scene C: a sphere rolling on a plane tilted by 10 degrees, against the
+** rigid-body solution d(omega)/dt = (5/7)(g/R)(sin(theta) - mu_r cos(theta))
+** while mu_r < tan(theta), and no rotation otherwise.
+*/
+#include "engine/world_impl.h"
+#include "fixtures.h"
+#include "harness.h"
+
+#include <math.h>
+
+typedef struct rolling_result {
+    double omega_y;        /* rad/s, 0.5 s after the tilt */
+    double max_abs_omega;  /* over the last 0.1 s */
+    double mean_moment;    /* |M| averaged over the last 0.1 s, N m */
+    double mass;
+} rolling_result;
+
+static int run_rolling(double mu_r, dt_integrator_kind integrator, rolling_result *out)
+{
+    dt_scene scene;
+    rolling_scene(&scene, mu_r, 10.0, 0.3, integrator);
+    dt_error err;
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    if (!w) { printf("  %s\n", err.message); return -1; }
+    int steps = (int)llround(0.8 / scene.time_step);
+    int window = (int)llround(0.1 / scene.time_step);
+    *out = (rolling_result){0};
+    for (int s = 0; s < steps; s++) {
+        if (dt_world_step(w, &err)) { printf("  %s\n", err.message); return -1; }
+        if (s >= steps - window) {
+            double wy = fabs(w->particles.wy[0]);
+            if (wy > out->max_abs_omega) out->max_abs_omega = wy;
+            if (w->pw.count && w->pw.touching[0]) {
+                const double *M = &w->pw.rolling[0];
+                out->mean_moment += sqrt(M[0] * M[0] + M[1] * M[1] + M[2] * M[2]) / window;
+            }
+        }
+    }
+    out->omega_y = w->particles.wy[0];
+    out->mass = w->particles.mass[0];
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+    return 0;
+}
+
+static double rigid_body_omega(double mu_r)
+{
+    double theta = 10.0 * M_PI / 180.0;
+    return (5.0 / 7.0) * (9.81 / 0.005) * (sin(theta) - mu_r * cos(theta)) * 0.5;
+}
+
+static void check_rolls(double mu_r)
+{
+    const dt_integrator_kind integrators[] = {DT_INTEGRATOR_SYMPLECTIC_EULER, DT_INTEGRATOR_VELOCITY_VERLET};
+    for (int k = 0; k < 2; k++) {
+        rolling_result r;
+        CHECK(run_rolling(mu_r, integrators[k], &r) == 0);
+        double expected = rigid_body_omega(mu_r);
+        dt_test_report("mu_r %.1f, %s: omega %.6f deg/s, rigid body %.6f deg/s (off %.3f %%)", mu_r,
+                       dt_integrator_name(integrators[k]), r.omega_y * 180 / M_PI, expected * 180 / M_PI,
+                       100 * (r.omega_y / expected - 1));
+        CHECK_REL(r.omega_y, expected, 0.01);
+    }
+}
+
+static void rolls_without_resistance(void) { check_rolls(0.0); }
+static void rolls_with_resistance_below_tan_theta(void) { check_rolls(0.1); }
+
+/* mu_r = 0.2 > tan(10 deg) = 0.176: the rolling moment holds the sphere; it
+** balances the friction torque m g sin(theta) (R - delta/2). */
+static void held_when_resistance_exceeds_tan_theta(void)
+{
+    rolling_result r;
+    CHECK(run_rolling(0.2, DT_INTEGRATOR_VELOCITY_VERLET, &r) == 0);
+    double torque = r.mass * 9.81 * sin(10.0 * M_PI / 180.0) * 0.005;
+    dt_test_report("max |omega| over the last 0.1 s: %.3g deg/s; mean |M| %.6g N m, m g sin(theta) R %.6g N m "
+                   "(off %.3f %%)", r.max_abs_omega * 180 / M_PI, r.mean_moment, torque,
+                   100 * (r.mean_moment / torque - 1));
+    CHECK(r.max_abs_omega * 180 / M_PI < 1.0);
+    CHECK_REL(r.mean_moment, torque, 0.01);
+}
+
+DT_TESTS(DT_TEST(rolls_without_resistance), DT_TEST(rolls_with_resistance_below_tan_theta),
+         DT_TEST(held_when_resistance_exceeds_tan_theta))
