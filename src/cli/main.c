@@ -1,2 +1,45 @@
+/*
+** The demtrace command: a table of subcommands (see commands.h).
+*/
+#include "cli/commands.h"
+
 #include <stdio.h>
-int main(void) { puts("demtrace"); return 0; }
+#include <string.h>
+
+static const dt_command commands[] = {
+    {"run", "run a scene, writing its trace", dt_cmd_run_usage, dt_cmd_run},
+};
+
+#define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
+
+static void usage(FILE *to)
+{
+    fputs("usage: demtrace COMMAND [ARGS]\n\ncommands:\n", to);
+    for (int k = 0; k < COMMAND_COUNT; k++) fprintf(to, "  %-10s %s\n", commands[k].name, commands[k].summary);
+    fputs("\nSee demtrace COMMAND --help for each command's options and an example.\n", to);
+}
+
+int dt_cli_report(const char *command, const dt_error *err)
+{
+    (void)command;
+    fprintf(stderr, "%s\n", err->message);
+    switch (err->code) {
+    case DT_ERR_NUMERIC:
+    case DT_ERR_MISMATCH: return 1;
+    default: return 2;
+    }
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    for (int k = 0; k < COMMAND_COUNT; k++)
+        if (strcmp(argv[1], commands[k].name) == 0) return commands[k].run(argc - 2, argv + 2);
+    fprintf(stderr, "demtrace: unknown command \"%s\"; expected one of:", argv[1]);
+    for (int k = 0; k < COMMAND_COUNT; k++) fprintf(stderr, " %s", commands[k].name);
+    fputs(" (demtrace --help lists them)\n", stderr);
+    return 2;
+}

@@ -1,2 +1,3 @@
-demtrace_exe = executable('demtrace', files('main.c'),
+demtrace_exe = executable('demtrace',
+  files('main.c', 'args.c', 'cmd_run.c'),
   dependencies : demtrace_dep, install : true)

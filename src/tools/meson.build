@@ -1,1 +1,1 @@
-demtrace_sources += files()
+demtrace_sources += files('run.c', 'progress.c', 'csv_output.c')

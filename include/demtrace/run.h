@@ -1,0 +1,70 @@
+/*
+** demtrace runs: stepping a world through its scene's duration and handing
+** what happens to an output (a CSV writer, the SQLite trace, or both).
+**
+** The run loop owns the schedule (which steps sample KPIs, when the run
+** ends); an output only records. Outputs see the world through the engine's
+** internal header, so they can hash and snapshot it.
+*/
+#ifndef DEMTRACE_RUN_H
+#define DEMTRACE_RUN_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "demtrace/errors.h"
+#include "demtrace/scene.h"
+#include "demtrace/world.h"
+
+/* What identifies a run, beyond its scene's canonical text. */
+typedef struct dt_run_identity {
+    const dt_scene *scene;
+    dt_run_options options;
+    const char *command_line;  /* as typed, for the record */
+} dt_run_identity;
+
+/* An output: every callback may be NULL. Each returns 0 or -1 with err set,
+** which stops the run. */
+typedef struct dt_output {
+    void *self;
+    int (*begin)(void *self, const dt_run_identity *id, const dt_world *world, dt_error *err);
+    /* after every step, including step 0 (the initial state) before the first */
+    int (*step)(void *self, const dt_world *world, dt_error *err);
+    /* the KPI sample of this step: names[k] = values[k] */
+    int (*kpi)(void *self, const dt_world *world, const char *const *names,
+               const double *values, int count, dt_error *err);
+    /* something worth auditing: kind is a short tag ("time_step_warning") */
+    int (*event)(void *self, const dt_world *world, const char *kind,
+                 const char *message, dt_error *err);
+    /* status: "completed", "failed: <message>" or "interrupted" */
+    int (*end)(void *self, const dt_world *world, const char *status, dt_error *err);
+} dt_output;
+
+typedef struct dt_run_control {
+    uint64_t stop_after_step;  /* 0: the scene's duration decides */
+    bool quiet;                /* no progress line */
+} dt_run_control;
+
+/* Step the world until its scene's duration (or control->stop_after_step),
+** sampling the scene's KPIs every output.kpi_every steps. Calls begin only
+** when the world is at step 0 or `resumed` is false. */
+int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
+                 const dt_run_control *control, dt_error *err);
+
+/* Total steps of a scene: round(duration / time_step). */
+uint64_t dt_scene_step_count(const dt_scene *scene);
+
+/* Several outputs behind one (the run writes the trace and a CSV at once). */
+typedef struct dt_output_fan {
+    dt_output *outputs[4];
+    int count;
+} dt_output_fan;
+dt_output dt_output_fan_make(dt_output_fan *fan);
+
+/* The CSV writer: one row per KPI sample, "step,time,<kpi names...>". */
+typedef struct dt_csv_output dt_csv_output;
+dt_csv_output *dt_csv_output_open(const char *path, dt_error *err);
+dt_output dt_csv_output_make(dt_csv_output *csv);
+void dt_csv_output_close(dt_csv_output *csv);
+
+#endif

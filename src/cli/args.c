@@ -1,0 +1,86 @@
+/* Option parsing for the subcommands (see args.h). */
+#include "cli/args.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const dt_arg *find(const dt_arg *table, int count, const char *name, size_t length)
+{
+    for (int k = 0; k < count; k++)
+        if (strlen(table[k].name) == length && strncmp(table[k].name, name, length) == 0) return &table[k];
+    return NULL;
+}
+
+static int take_value(const char *command, const dt_arg *arg, const char *value, dt_error *err)
+{
+    switch (arg->kind) {
+    case DT_ARG_STRING:
+        *(const char **)arg->target = value;
+        return 0;
+    case DT_ARG_LIST: {
+        dt_arg_list *list = arg->target;
+        if (list->count == DT_ARG_LIST_MAX)
+            return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s: at most %d are accepted", command, arg->name,
+                           DT_ARG_LIST_MAX);
+        list->items[list->count++] = value;
+        return 0;
+    }
+    case DT_ARG_COUNT: {
+        char *end;
+        errno = 0;
+        long v = strtol(value, &end, 10);
+        if (errno || end == value || *end || v < arg->minimum || v > INT_MAX)
+            return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s: expected a whole number >= %d, got \"%s\"",
+                           command, arg->name, arg->minimum, value);
+        *(int *)arg->target = (int)v;
+        return 0;
+    }
+    case DT_ARG_FLAG:
+        break;
+    }
+    return dt_fail(err, DT_ERR_INTERNAL, "demtrace %s: %s: bad option table", command, arg->name);
+}
+
+int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *table, int table_count,
+                  const char **positional, int max_positional, int *positional_count, bool *help,
+                  dt_error *err)
+{
+    *positional_count = 0;
+    *help = false;
+    for (int a = 0; a < argc; a++) {
+        const char *word = argv[a];
+        if (strcmp(word, "--help") == 0 || strcmp(word, "-h") == 0) {
+            *help = true;
+            return 0;
+        }
+        if (strncmp(word, "--", 2) != 0 || strcmp(word, "--") == 0) {
+            if (*positional_count == max_positional)
+                return dt_fail(err, DT_ERR_INPUT, "demtrace %s: unexpected argument \"%s\"; see demtrace %s --help",
+                               command, word, command);
+            positional[(*positional_count)++] = word;
+            continue;
+        }
+        const char *equals = strchr(word, '=');
+        size_t length = equals ? (size_t)(equals - word) : strlen(word);
+        const dt_arg *arg = find(table, table_count, word, length);
+        if (!arg)
+            return dt_fail(err, DT_ERR_INPUT, "demtrace %s: unknown option \"%.*s\"; see demtrace %s --help",
+                           command, (int)length, word, command);
+        if (arg->kind == DT_ARG_FLAG) {
+            if (equals)
+                return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s takes no value", command, arg->name);
+            *(bool *)arg->target = true;
+            continue;
+        }
+        const char *value = equals ? equals + 1 : NULL;
+        if (!value) {
+            if (a + 1 == argc)
+                return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s: expected a value", command, arg->name);
+            value = argv[++a];
+        }
+        if (take_value(command, arg, value, err)) return -1;
+    }
+    return 0;
+}

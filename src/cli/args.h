@@ -1,0 +1,40 @@
+/*
+** Command-line option parsing for the subcommands: a table of options, one
+** parser, one set of messages ("demtrace run: --threads: expected a whole
+** number >= 1, got \"x\"").
+*/
+#ifndef DT_CLI_ARGS_H
+#define DT_CLI_ARGS_H
+
+#include <stdbool.h>
+
+#include "demtrace/errors.h"
+
+typedef enum dt_arg_kind {
+    DT_ARG_FLAG,     /* bool, no value */
+    DT_ARG_STRING,   /* const char * */
+    DT_ARG_COUNT,    /* int >= minimum */
+    DT_ARG_LIST      /* repeated string, collected into an array */
+} dt_arg_kind;
+
+typedef struct dt_arg {
+    const char *name;       /* "--threads" */
+    dt_arg_kind kind;
+    void *target;           /* bool*, const char**, int*, or dt_arg_list* */
+    int minimum;            /* DT_ARG_COUNT */
+} dt_arg;
+
+#define DT_ARG_LIST_MAX 64
+typedef struct dt_arg_list {
+    const char *items[DT_ARG_LIST_MAX];
+    int count;
+} dt_arg_list;
+
+/* Parse argv against the table; positional arguments go into positional[]
+** (at most max_positional). Returns 0, or -1 with err naming the command.
+** "--help" sets *help. */
+int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *table, int table_count,
+                  const char **positional, int max_positional, int *positional_count, bool *help,
+                  dt_error *err);
+
+#endif

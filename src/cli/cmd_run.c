@@ -1,0 +1,174 @@
+/*
+** demtrace run: load a scene (with its case and overrides), build the world,
+** run it to the end, and write the outputs.
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/run.h"
+#include "demtrace/scene.h"
+#include "demtrace/world.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char dt_cmd_run_usage[] =
+    "usage: demtrace run SCENE.json [options]\n"
+    "\n"
+    "Runs a scene to its duration and writes its KPI time series.\n"
+    "\n"
+    "options:\n"
+    "  --case NAME          the scene's case to run (default: the first)\n"
+    "  --all-cases          run every case of the scene, one after the other\n"
+    "  --set PATH=VALUE     override a scene value (repeatable), e.g.\n"
+    "                       --set interactions[0].restitution=0.5\n"
+    "  --threads N          worker threads (default 1); results are bit-identical\n"
+    "                       for any N unless --nondeterministic\n"
+    "  --nondeterministic   accumulate forces in thread-schedule order\n"
+    "  --csv FILE           write the KPI series as CSV (with --all-cases the\n"
+    "                       case name is inserted before the extension)\n"
+    "  --steps N            stop after N steps (default: the scene's duration)\n"
+    "  --quiet              no progress line\n"
+    "\n"
+    "example:\n"
+    "  demtrace run scenes/A-normal-collision.json --case hertz-e0.1 --csv a.csv\n";
+
+typedef struct run_args {
+    const char *case_name;
+    bool all_cases;
+    dt_arg_list sets;
+    int threads;
+    bool nondeterministic;
+    const char *csv;
+    int steps;
+    bool quiet;
+} run_args;
+
+/* "PATH=VALUE" into an override. */
+static int split_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err)
+{
+    const char *equals = strchr(text, '=');
+    if (!equals || equals == text)
+        return dt_fail(err, DT_ERR_INPUT, "demtrace run: --set: expected PATH=VALUE, got \"%s\"", text);
+    size_t length = (size_t)(equals - text);
+    if (length >= size) return dt_fail(err, DT_ERR_INPUT, "demtrace run: --set: path too long in \"%s\"", text);
+    memcpy(path, text, length);
+    path[length] = '\0';
+    out->path = path;
+    out->value = equals + 1;
+    return 0;
+}
+
+/* CSV path for a case when several cases run: "a.csv" -> "a-CASE.csv". */
+static void case_path(const char *base, const char *case_name, bool several, char *out, size_t size)
+{
+    if (!several || !case_name[0]) {
+        snprintf(out, size, "%s", base);
+        return;
+    }
+    const char *dot = strrchr(base, '.');
+    const char *slash = strrchr(base, '/');
+    if (!dot || (slash && dot < slash)) dot = base + strlen(base);
+    snprintf(out, size, "%.*s-%s%s", (int)(dot - base), base, case_name, dot);
+}
+
+static int run_case(const char *scene_path, const char *case_name, bool several, const run_args *args,
+                    const dt_override *overrides, int override_count, dt_error *err)
+{
+    dt_scene scene;
+    dt_scene_init(&scene);
+    if (dt_scene_load(scene_path, overrides, override_count, case_name, &scene, err)) {
+        dt_scene_free(&scene);
+        return -1;
+    }
+    dt_run_options options = {.threads = args->threads, .nondeterministic = args->nondeterministic};
+    dt_world *world = dt_world_create(&scene, &options, err);
+    if (!world) {
+        dt_scene_free(&scene);
+        return -1;
+    }
+    dt_output_fan fan = {.count = 0};
+    dt_output csv_out;
+    dt_csv_output *csv = NULL;
+    int rc = 0;
+    if (args->csv) {
+        char path[1024];
+        case_path(args->csv, scene.case_name, several, path, sizeof path);
+        csv = dt_csv_output_open(path, err);
+        if (!csv) rc = -1;
+        else {
+            csv_out = dt_csv_output_make(csv);
+            fan.outputs[fan.count++] = &csv_out;
+        }
+    }
+    if (rc == 0) {
+        dt_output out = dt_output_fan_make(&fan);
+        dt_run_identity id = {.scene = &scene, .options = options};
+        dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
+        rc = dt_run_world(world, &id, &out, &control, err);
+        if (rc == 0 && !args->quiet)
+            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %d thread%s\n", scene.name,
+                   scene.case_name[0] ? " / " : "", scene.case_name,
+                   (unsigned long long)dt_world_step_index(world), dt_world_time(world),
+                   dt_integrator_name(scene.integrator), dt_convention_name(scene.convention), args->threads,
+                   args->threads == 1 ? "" : "s");
+    }
+    dt_csv_output_close(csv);
+    dt_world_destroy(world);
+    dt_scene_free(&scene);
+    return rc;
+}
+
+int dt_cmd_run(int argc, char **argv)
+{
+    run_args args = {.threads = 1};
+    const dt_arg table[] = {
+        {"--case", DT_ARG_STRING, &args.case_name, 0},
+        {"--all-cases", DT_ARG_FLAG, &args.all_cases, 0},
+        {"--set", DT_ARG_LIST, &args.sets, 0},
+        {"--threads", DT_ARG_COUNT, &args.threads, 1},
+        {"--nondeterministic", DT_ARG_FLAG, &args.nondeterministic, 0},
+        {"--csv", DT_ARG_STRING, &args.csv, 0},
+        {"--steps", DT_ARG_COUNT, &args.steps, 1},
+        {"--quiet", DT_ARG_FLAG, &args.quiet, 0},
+    };
+    const char *positional[1];
+    int positional_count;
+    bool help;
+    dt_error err = {0};
+    if (dt_args_parse("run", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 1,
+                      &positional_count, &help, &err))
+        return dt_cli_report("run", &err);
+    if (help) {
+        fputs(dt_cmd_run_usage, stdout);
+        return 0;
+    }
+    if (positional_count != 1) {
+        fputs("demtrace run: expected a scene file; see demtrace run --help\n", stderr);
+        return 2;
+    }
+    if (args.all_cases && args.case_name) {
+        fputs("demtrace run: --case and --all-cases exclude each other\n", stderr);
+        return 2;
+    }
+    dt_override overrides[DT_ARG_LIST_MAX];
+    char paths[DT_ARG_LIST_MAX][256];
+    for (int k = 0; k < args.sets.count; k++)
+        if (split_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
+            return dt_cli_report("run", &err);
+
+    if (!args.all_cases) {
+        if (run_case(positional[0], args.case_name, false, &args, overrides, args.sets.count, &err))
+            return dt_cli_report("run", &err);
+        return 0;
+    }
+    char names[DT_MAX_CASES][DT_NAME_MAX];
+    int cases = dt_scene_list_cases(positional[0], names, DT_MAX_CASES, &err);
+    if (cases < 0) return dt_cli_report("run", &err);
+    if (cases == 0) return run_case(positional[0], NULL, false, &args, overrides, args.sets.count, &err) == 0
+                               ? 0 : dt_cli_report("run", &err);
+    for (int c = 0; c < cases; c++)
+        if (run_case(positional[0], names[c], true, &args, overrides, args.sets.count, &err))
+            return dt_cli_report("run", &err);
+    return 0;
+}

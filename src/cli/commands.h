@@ -1,0 +1,24 @@
+/*
+** The demtrace command's subcommands. Each takes the arguments after its
+** name and returns the process exit status: 0 success, 1 the run or check
+** failed (a blow-up, a mismatch), 2 bad input (arguments, scene, trace).
+*/
+#ifndef DT_CLI_COMMANDS_H
+#define DT_CLI_COMMANDS_H
+
+#include "demtrace/errors.h"
+
+typedef struct dt_command {
+    const char *name;
+    const char *summary;
+    const char *usage;      /* full --help text, with an example */
+    int (*run)(int argc, char **argv);
+} dt_command;
+
+int dt_cmd_run(int argc, char **argv);
+extern const char dt_cmd_run_usage[];
+
+/* Print the error as "demtrace CMD: message" and return its exit status. */
+int dt_cli_report(const char *command, const dt_error *err);
+
+#endif

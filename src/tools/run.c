@@ -1,0 +1,99 @@
+/*
+** The run loop (see include/demtrace/run.h): step, sample, hand over.
+**
+** Step 0 (the initial state) is handed to the output before the first step,
+** so that a trace has the hash and snapshot a replay starts from. The
+** time-step check's warning (above 0.3 of the Rayleigh step) is an event.
+*/
+#include "demtrace/run.h"
+#include "engine/world_impl.h"
+#include "kpi/probes.h"
+#include "tools/progress.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+uint64_t dt_scene_step_count(const dt_scene *scene)
+{
+    return (uint64_t)llround(scene->duration / scene->time_step);
+}
+
+static int sample(dt_output *out, dt_probe_set *probes, const dt_world *world, dt_error *err)
+{
+    const dt_output_def *def = &world->scene->output;
+    if (!out->kpi || probes->count == 0) return 0;
+    if (world->step % (uint64_t)(def->kpi_every > 0 ? def->kpi_every : 1) != 0) return 0;
+    dt_probe_set_sample(probes, world);
+    return out->kpi(out->self, world, probes->names, probes->values, probes->count, err);
+}
+
+static int time_step_event(dt_output *out, const dt_world *world, dt_error *err)
+{
+    double rayleigh = dt_world_rayleigh_time_step(world);
+    double ratio = world->dt / rayleigh;
+    if (!out->event || !(ratio > 0.3)) return 0;
+    char message[256];
+    snprintf(message, sizeof message, "time step %.6g s is %.3f of the Rayleigh time step %.6g s (above 0.3)",
+             world->dt, ratio, rayleigh);
+    return out->event(out->self, world, "time_step_warning", message, err);
+}
+
+int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
+                 const dt_run_control *control, dt_error *err)
+{
+    dt_probe_set probes;
+    if (dt_probe_set_init(&probes, world, err)) return -1;
+    uint64_t last = dt_scene_step_count(world->scene);
+    if (control && control->stop_after_step && control->stop_after_step < last) last = control->stop_after_step;
+    if (world->step == 0) {
+        if (out->begin && out->begin(out->self, id, world, err)) return -1;
+        if (time_step_event(out, world, err)) return -1;
+        if (out->step && out->step(out->self, world, err)) return -1;
+        if (sample(out, &probes, world, err)) return -1;
+    }
+    dt_progress progress;
+    dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
+    int rc = 0;
+    while (world->step < last) {
+        if (dt_world_step(world, err)) { rc = -1; break; }
+        if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
+        if (sample(out, &probes, world, err)) { rc = -1; break; }
+        dt_progress_update(&progress, world->step);
+    }
+    dt_progress_finish(&progress);
+    if (rc && err && err->code == DT_ERR_NUMERIC && out->event)
+        out->event(out->self, world, "blow_up", err->message, NULL);
+    char status[1200];
+    if (rc) snprintf(status, sizeof status, "failed: %s", err ? err->message : "");
+    else snprintf(status, sizeof status, "completed");
+    dt_error end_err;
+    if (out->end && out->end(out->self, world, status, rc ? &end_err : err)) return -1;
+    return rc;
+}
+
+/* Fan-out: every callback forwards to each output in order. */
+#define FAN_FORWARD(callback, ...)                                            \
+    dt_output_fan *fan = self;                                                \
+    for (int k = 0; k < fan->count; k++) {                                    \
+        dt_output *o = fan->outputs[k];                                       \
+        if (o->callback && o->callback(o->self, __VA_ARGS__)) return -1;      \
+    }                                                                         \
+    return 0;
+
+static int fan_begin(void *self, const dt_run_identity *id, const dt_world *w, dt_error *err)
+{ FAN_FORWARD(begin, id, w, err) }
+static int fan_step(void *self, const dt_world *w, dt_error *err)
+{ FAN_FORWARD(step, w, err) }
+static int fan_kpi(void *self, const dt_world *w, const char *const *names, const double *values, int count,
+                   dt_error *err)
+{ FAN_FORWARD(kpi, w, names, values, count, err) }
+static int fan_event(void *self, const dt_world *w, const char *kind, const char *message, dt_error *err)
+{ FAN_FORWARD(event, w, kind, message, err) }
+static int fan_end(void *self, const dt_world *w, const char *status, dt_error *err)
+{ FAN_FORWARD(end, w, status, err) }
+
+dt_output dt_output_fan_make(dt_output_fan *fan)
+{
+    return (dt_output){fan, fan_begin, fan_step, fan_kpi, fan_event, fan_end};
+}

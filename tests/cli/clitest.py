@@ -1,0 +1,64 @@
+"""A small harness for the command-line tests: each test is a function
+named test_*; the runner prints PASS/FAIL per test and closes with
+"N passed, N failed" like the C harness.
+
+The demtrace binary and the source tree come from the environment that
+meson sets (DEMTRACE, DEMTRACE_SOURCE)."""
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import traceback
+
+DEMTRACE = os.path.abspath(os.environ.get("DEMTRACE", "build/src/cli/demtrace"))
+SOURCE = os.path.abspath(os.environ.get("DEMTRACE_SOURCE", "."))
+
+
+def scene(name):
+    return os.path.join(SOURCE, "scenes", name)
+
+
+def run(*args, cwd=None, check=True):
+    """Run demtrace; returns (exit status, stdout, stderr)."""
+    proc = subprocess.run([DEMTRACE, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"demtrace {' '.join(args)} exited {proc.returncode}: {proc.stderr.strip()}")
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {key: [float(r[key]) for r in rows] for key in rows[0]}
+
+
+def report(text):
+    print("  " + text, flush=True)
+
+
+def near(actual, expected, rel, what):
+    if not abs(actual - expected) <= rel * abs(expected):
+        raise AssertionError(f"{what} = {actual!r}, expected {expected!r} within {rel} relative "
+                             f"(off by {abs(actual - expected) / abs(expected):.3g})")
+
+
+def main(namespace):
+    tests = [(name, fn) for name, fn in namespace.items() if name.startswith("test_") and callable(fn)]
+    selected = sys.argv[1:]
+    passed = failed = 0
+    for name, fn in tests:
+        if selected and name not in selected:
+            continue
+        print(f"RUN  {name}", flush=True)
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                fn(tmp)
+            print(f"PASS {name}", flush=True)
+            passed += 1
+        except Exception as e:  # a failed assertion or a crash of the tool
+            print(f"FAIL {name}: {e}", flush=True)
+            traceback.print_exc(limit=-2, file=sys.stdout)
+            failed += 1
+    print(f"{passed} passed, {failed} failed")
+    return 1 if failed else 0

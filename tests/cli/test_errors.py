@@ -1,0 +1,89 @@
+"""Bad input on the command line and in scene files: a one-line error
+naming the file, the JSON path (and line:column where the JSON parser has
+it) and what was expected; exit status 2. Messages are asserted exactly."""
+import json
+import os
+import shutil
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import main, run, scene  # noqa: E402
+
+
+def copy_scene(tmp, name="C-rolling-slope.json"):
+    shutil.copy(scene(name), os.path.join(tmp, "c.json"))
+    return "c.json"
+
+
+def expect(tmp, args, message, status=2):
+    code, out, err = run(*args, cwd=tmp, check=False)
+    lines = err.strip().splitlines()
+    assert code == status, f"exit status {code}, expected {status}; stderr: {err.strip()}"
+    assert lines == [message], f"stderr\n  {err.strip()!r}\nexpected\n  {message!r}"
+
+
+def test_malformed_json_names_line_and_column(tmp):
+    with open(os.path.join(tmp, "bad.json"), "w") as f:
+        f.write('{"name": "x",\n "time_step": 1e-5,, }')
+    expect(tmp, ["run", "bad.json"], "bad.json:2:20: invalid JSON: string or '}' expected near ','")
+
+
+def test_unknown_key(tmp):
+    s = json.load(open(scene("C-rolling-slope.json")))
+    s["materials"]["sphere"]["colour"] = "red"
+    json.dump(s, open(os.path.join(tmp, "c.json"), "w"))
+    expect(tmp, ["run", "c.json"], "c.json: materials.sphere.colour: unknown key; expected one of "
+           "shear_modulus, youngs_modulus, poisson, density, rigid")
+
+
+def test_negative_radius(tmp):
+    name = copy_scene(tmp)
+    expect(tmp, ["run", name, "--set", "particles[0].radius=-0.005"],
+           "c.json: particles[0].radius: expected a number > 0, got -0.005 (set on the command line)")
+
+
+def test_missing_material(tmp):
+    name = copy_scene(tmp)
+    expect(tmp, ["run", name, "--set", "particles[0].material=glass"],
+           'c.json: particles[0].material: unknown material "glass"; defined: sphere (set on the command line)')
+
+
+def test_time_step_above_rayleigh(tmp):
+    name = copy_scene(tmp)
+    expect(tmp, ["run", name, "--set", "time_step=2e-4"],
+           "c.json: time_step: 0.0002 s is 1.87 times the Rayleigh time step 0.000106931 s; "
+           "expected at most 0.000106931 s (or set allow_large_time_step to run anyway)")
+
+
+def test_time_step_above_rayleigh_allowed_when_insisting(tmp):
+    name = copy_scene(tmp)
+    run("run", name, "--set", "time_step=2e-4", "--set", "allow_large_time_step=true", "--steps", "10",
+        "--quiet", cwd=tmp)
+
+
+def test_bad_override_path(tmp):
+    name = copy_scene(tmp)
+    code, out, err = run("run", name, "--set", "interactions[7].restitution=0.5", cwd=tmp, check=False)
+    assert code == 2 and err.count("\n") == 1 and "interactions[7]" in err and "no such element" in err, err
+
+
+def test_bad_cli_arguments(tmp):
+    name = copy_scene(tmp)
+    expect(tmp, ["run", name, "--threads", "x"], 'demtrace run: --threads: expected a whole number >= 1, got "x"')
+    expect(tmp, ["run", name, "--threads", "0"], 'demtrace run: --threads: expected a whole number >= 1, got "0"')
+    expect(tmp, ["run", name, "--colour"], 'demtrace run: unknown option "--colour"; see demtrace run --help')
+    expect(tmp, ["run", name, "--set", "novalue"], 'demtrace run: --set: expected PATH=VALUE, got "novalue"')
+    expect(tmp, ["run", name, "--case", "nope"],
+           'c.json: cases: unknown case "nope"; defined: mu_r0, mu_r0.1, mu_r0.2')
+    expect(tmp, ["run", "missing.json"], "missing.json: cannot open: No such file or directory")
+    expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run '
+           '(demtrace --help lists them)')
+
+
+def test_help_has_an_example(tmp):
+    code, out, err = run("run", "--help", cwd=tmp)
+    assert "example:" in out and "demtrace run scenes/" in out
+
+
+if __name__ == "__main__":
+    sys.exit(main(dict(globals())))
