@@ -27,9 +27,14 @@ int dt_error_prefix(dt_error *err, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(prefix, sizeof prefix, fmt, ap);
     va_end(ap);
-    char old[sizeof err->message];
-    memcpy(old, err->message, sizeof old);
-    snprintf(err->message, sizeof err->message, "%s%s", prefix, old);
+    /* prefix + old message, cut to the buffer: move the old text right */
+    size_t size = sizeof err->message;
+    size_t old = strnlen(err->message, size - 1);
+    size_t add = strnlen(prefix, size - 1);
+    if (add + old > size - 1) old = size - 1 - add;
+    memmove(err->message + add, err->message, old);
+    memcpy(err->message, prefix, add);
+    err->message[add + old] = '\0';
     return -1;
 }
 

@@ -1,1 +1,4 @@
-demtrace_sources += files('probes.c')
+demtrace_sources += files('probes.c',
+  'sphere_box.c', 'measure_state.c', 'measure_mass.c', 'measure_bins.c',
+  'measure_repose_image.c', 'measure_repose.c', 'measure_repose_render.c',
+  'measure_drawdown.c')
