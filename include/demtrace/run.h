@@ -33,6 +33,10 @@ typedef struct dt_output {
     /* the KPI sample of this step: names[k] = values[k] */
     int (*kpi)(void *self, const dt_world *world, const char *const *names,
                const double *values, int count, dt_error *err);
+    /* a KPI of the run as a whole (the draw-down's angles, voidage, mass);
+    ** details: JSON with the procedure's parameters and intermediate image */
+    int (*final_kpi)(void *self, const dt_world *world, const char *name, double value,
+                     const char *details_json, dt_error *err);
     /* something worth auditing: kind is a short tag ("time_step_warning") */
     int (*event)(void *self, const dt_world *world, const char *kind,
                  const char *message, dt_error *err);

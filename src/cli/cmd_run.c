@@ -72,6 +72,23 @@ static void case_path(const char *base, const char *case_name, bool several, cha
     snprintf(out, size, "%.*s-%s%s", (int)(dot - base), base, case_name, dot);
 }
 
+/* The run's final KPIs and events on stdout, as a short table. */
+static int print_final_kpi(void *self, const dt_world *world, const char *name, double value, const char *details,
+                           dt_error *err)
+{
+    (void)self, (void)world, (void)details, (void)err;
+    printf("  %-44s %.6g\n", name, value);
+    return 0;
+}
+
+static int print_event(void *self, const dt_world *world, const char *kind, const char *message, dt_error *err)
+{
+    (void)self, (void)err;
+    fprintf(stderr, "demtrace run: step %llu: %s: %s\n", (unsigned long long)dt_world_step_index(world), kind,
+            message);
+    return 0;
+}
+
 static int run_case(const char *scene_path, const char *case_name, bool several, const run_args *args,
                     const dt_override *overrides, int override_count, dt_error *err)
 {
@@ -88,6 +105,8 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
         return -1;
     }
     dt_output_fan fan = {.count = 0};
+    dt_output summary = {.final_kpi = print_final_kpi, .event = print_event};
+    if (!args->quiet) fan.outputs[fan.count++] = &summary;
     dt_output csv_out;
     dt_csv_output *csv = NULL;
     int rc = 0;

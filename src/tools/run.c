@@ -8,6 +8,7 @@
 #include "demtrace/run.h"
 #include "engine/world_impl.h"
 #include "kpi/probes.h"
+#include "tools/drawdown_kpis.h"
 #include "tools/progress.h"
 
 #include <math.h>
@@ -39,6 +40,20 @@ static int time_step_event(dt_output *out, const dt_world *world, dt_error *err)
     return out->event(out->self, world, "time_step_warning", message, err);
 }
 
+/* A measurement that cannot be made (a heap too small in a shortened run)
+** is an event of the run, not its failure. */
+static int drawdown_kpis(dt_world *world, unsigned what, dt_output *out, dt_error *err)
+{
+    if (!world->scene->drawdown.present) return 0;
+    dt_error why = {0};
+    if (dt_drawdown_report(world, what, out, &why) == 0) return 0;
+    if (why.code != DT_ERR_INPUT) {
+        if (err) *err = why;
+        return -1;
+    }
+    return out->event ? out->event(out->self, world, "kpi_not_measured", why.message, err) : 0;
+}
+
 int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
                  const dt_run_control *control, dt_error *err)
 {
@@ -55,13 +70,20 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
     dt_progress progress;
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
     int rc = 0;
+    uint64_t settled = world->scene->drawdown.present ? dt_drawdown_settled_step(world) : 0;
     while (world->step < last) {
         if (dt_world_step(world, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
         if (sample(out, &probes, world, err)) { rc = -1; break; }
+        if (world->step == settled && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_BULK, out, err)) {
+            rc = -1;
+            break;
+        }
         dt_progress_update(&progress, world->step);
     }
     dt_progress_finish(&progress);
+    if (rc == 0 && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM, out, err))
+        rc = -1;
     if (rc && err && err->code == DT_ERR_NUMERIC && out->event)
         out->event(out->self, world, "blow_up", err->message, NULL);
     char status[1200];
@@ -88,6 +110,9 @@ static int fan_step(void *self, const dt_world *w, dt_error *err)
 static int fan_kpi(void *self, const dt_world *w, const char *const *names, const double *values, int count,
                    dt_error *err)
 { FAN_FORWARD(kpi, w, names, values, count, err) }
+static int fan_final_kpi(void *self, const dt_world *w, const char *name, double value, const char *details,
+                         dt_error *err)
+{ FAN_FORWARD(final_kpi, w, name, value, details, err) }
 static int fan_event(void *self, const dt_world *w, const char *kind, const char *message, dt_error *err)
 { FAN_FORWARD(event, w, kind, message, err) }
 static int fan_end(void *self, const dt_world *w, const char *status, dt_error *err)
@@ -95,5 +120,6 @@ static int fan_end(void *self, const dt_world *w, const char *status, dt_error *
 
 dt_output dt_output_fan_make(dt_output_fan *fan)
 {
-    return (dt_output){fan, fan_begin, fan_step, fan_kpi, fan_event, fan_end};
+    return (dt_output){.self = fan, .begin = fan_begin, .step = fan_step, .kpi = fan_kpi,
+                       .final_kpi = fan_final_kpi, .event = fan_event, .end = fan_end};
 }
