@@ -1,1 +1,14 @@
-demtrace_sources += files()
+demtrace_sources += files(
+  'drawdown.c',
+  'generate.c',
+  'json_read.c',
+  'overrides.c',
+  'positions.c',
+  'scene.c',
+  'scene_json.c',
+  'scene_materials.c',
+  'scene_particles.c',
+  'scene_settings.c',
+  'scene_walls.c',
+  'text.c',
+)
