@@ -5,6 +5,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "demtrace/run.h"
+#include "demtrace/trace.h"
 #include "demtrace/scene.h"
 #include "demtrace/world.h"
 
@@ -25,13 +26,19 @@ const char dt_cmd_run_usage[] =
     "  --threads N          worker threads (default 1); results are bit-identical\n"
     "                       for any N unless --nondeterministic\n"
     "  --nondeterministic   accumulate forces in thread-schedule order\n"
-    "  --csv FILE           write the KPI series as CSV (with --all-cases the\n"
+    "  --trace FILE         the trace database (default: SCENE-NAME.db here);\n"
+    "                       with --all-cases every case is one run in it\n"
+    "  --force              replace an existing trace\n"
+    "  --no-trace           write no trace\n"
+    "  --hash-stride N      record the state hash every N steps (default 1)\n"
+    "  --snapshot-every N   a restartable snapshot every N steps (default 1000)\n"
+    "  --csv FILE           also write the KPI series as CSV (with --all-cases the\n"
     "                       case name is inserted before the extension)\n"
     "  --steps N            stop after N steps (default: the scene's duration)\n"
     "  --quiet              no progress line\n"
     "\n"
     "example:\n"
-    "  demtrace run scenes/A-normal-collision.json --case hertz-e0.1 --csv a.csv\n";
+    "  demtrace run scenes/A-normal-collision.json --case hertz-e0.1 --trace a.db --csv a.csv\n";
 
 typedef struct run_args {
     const char *case_name;
@@ -40,6 +47,9 @@ typedef struct run_args {
     int threads;
     bool nondeterministic;
     const char *csv;
+    const char *trace;
+    bool force, no_trace;
+    int hash_stride, snapshot_every;
     int steps;
     bool quiet;
 } run_args;
@@ -89,8 +99,23 @@ static int print_event(void *self, const dt_world *world, const char *kind, cons
     return 0;
 }
 
-static int run_case(const char *scene_path, const char *case_name, bool several, const run_args *args,
-                    const dt_override *overrides, int override_count, dt_error *err)
+/* The trace of this case: a new file for the first run, the same file (a
+** study) for the next cases of --all-cases. */
+static dt_trace_output *open_trace(const dt_scene *scene, const run_args *args, bool first, dt_error *err)
+{
+    char path[1024];
+    if (args->trace) snprintf(path, sizeof path, "%s", args->trace);
+    else snprintf(path, sizeof path, "%s.db", scene->name);
+    dt_trace_options options = dt_default_trace_options();
+    if (args->hash_stride) options.hash_stride = (uint32_t)args->hash_stride;
+    if (args->snapshot_every) options.snapshot_every = (uint64_t)args->snapshot_every;
+    if (first) return dt_trace_output_open(path, &options, args->force, err);
+    return dt_trace_output_open_study(path, &options, err);
+}
+
+static int run_case(const char *scene_path, const char *case_name, bool several, bool first,
+                    const run_args *args, const dt_override *overrides, int override_count,
+                    const char *command_line, dt_error *err)
 {
     dt_scene scene;
     dt_scene_init(&scene);
@@ -107,10 +132,19 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     dt_output_fan fan = {.count = 0};
     dt_output summary = {.final_kpi = print_final_kpi, .event = print_event};
     if (!args->quiet) fan.outputs[fan.count++] = &summary;
-    dt_output csv_out;
+    dt_output csv_out, trace_out;
     dt_csv_output *csv = NULL;
+    dt_trace_output *trace = NULL;
     int rc = 0;
-    if (args->csv) {
+    if (!args->no_trace) {
+        trace = open_trace(&scene, args, first, err);
+        if (!trace) rc = -1;
+        else {
+            trace_out = dt_trace_output_make(trace);
+            fan.outputs[fan.count++] = &trace_out;
+        }
+    }
+    if (rc == 0 && args->csv) {
         char path[1024];
         case_path(args->csv, scene.case_name, several, path, sizeof path);
         csv = dt_csv_output_open(path, err);
@@ -122,7 +156,7 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     }
     if (rc == 0) {
         dt_output out = dt_output_fan_make(&fan);
-        dt_run_identity id = {.scene = &scene, .options = options};
+        dt_run_identity id = {.scene = &scene, .options = options, .command_line = command_line};
         dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
         rc = dt_run_world(world, &id, &out, &control, err);
         if (rc == 0 && !args->quiet)
@@ -133,6 +167,7 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
                    args->threads == 1 ? "" : "s");
     }
     dt_csv_output_close(csv);
+    dt_trace_output_close(trace);
     dt_world_destroy(world);
     dt_scene_free(&scene);
     return rc;
@@ -148,6 +183,11 @@ int dt_cmd_run(int argc, char **argv)
         {"--threads", DT_ARG_COUNT, &args.threads, 1},
         {"--nondeterministic", DT_ARG_FLAG, &args.nondeterministic, 0},
         {"--csv", DT_ARG_STRING, &args.csv, 0},
+        {"--trace", DT_ARG_STRING, &args.trace, 0},
+        {"--force", DT_ARG_FLAG, &args.force, 0},
+        {"--no-trace", DT_ARG_FLAG, &args.no_trace, 0},
+        {"--hash-stride", DT_ARG_COUNT, &args.hash_stride, 1},
+        {"--snapshot-every", DT_ARG_COUNT, &args.snapshot_every, 1},
         {"--steps", DT_ARG_COUNT, &args.steps, 1},
         {"--quiet", DT_ARG_FLAG, &args.quiet, 0},
     };
@@ -176,18 +216,29 @@ int dt_cmd_run(int argc, char **argv)
         if (split_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
             return dt_cli_report("run", &err);
 
-    if (!args.all_cases) {
-        if (run_case(positional[0], args.case_name, false, &args, overrides, args.sets.count, &err))
+    if (args.trace && args.no_trace) {
+        fputs("demtrace run: --trace and --no-trace exclude each other\n", stderr);
+        return 2;
+    }
+    char command_line[4096];
+    size_t used = (size_t)snprintf(command_line, sizeof command_line, "demtrace run");
+    for (int a = 0; a < argc && used < sizeof command_line; a++)
+        used += (size_t)snprintf(command_line + used, sizeof command_line - used, " %s", argv[a]);
+
+    char names[DT_MAX_CASES][DT_NAME_MAX];
+    int cases = 0;
+    if (args.all_cases) {
+        cases = dt_scene_list_cases(positional[0], names, DT_MAX_CASES, &err);
+        if (cases < 0) return dt_cli_report("run", &err);
+    }
+    if (cases == 0) {
+        if (run_case(positional[0], args.case_name, false, true, &args, overrides, args.sets.count, command_line,
+                     &err))
             return dt_cli_report("run", &err);
         return 0;
     }
-    char names[DT_MAX_CASES][DT_NAME_MAX];
-    int cases = dt_scene_list_cases(positional[0], names, DT_MAX_CASES, &err);
-    if (cases < 0) return dt_cli_report("run", &err);
-    if (cases == 0) return run_case(positional[0], NULL, false, &args, overrides, args.sets.count, &err) == 0
-                               ? 0 : dt_cli_report("run", &err);
     for (int c = 0; c < cases; c++)
-        if (run_case(positional[0], names[c], true, &args, overrides, args.sets.count, &err))
+        if (run_case(positional[0], names[c], true, c == 0, &args, overrides, args.sets.count, command_line, &err))
             return dt_cli_report("run", &err);
     return 0;
 }

@@ -8,6 +8,10 @@
 
 static const dt_command commands[] = {
     {"run", "run a scene, writing its trace", dt_cmd_run_usage, dt_cmd_run},
+    {"replay", "re-execute a trace from a snapshot, verifying every hash", dt_cmd_replay_usage, dt_cmd_replay},
+    {"resume", "continue a killed run from its last snapshot", dt_cmd_resume_usage, dt_cmd_resume},
+    {"info", "what a trace holds", dt_cmd_info_usage, dt_cmd_info},
+    {"export", "a step's state as CSV", dt_cmd_export_usage, dt_cmd_export},
 };
 
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))

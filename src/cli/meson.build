@@ -1,3 +1,3 @@
 demtrace_exe = executable('demtrace',
-  files('main.c', 'args.c', 'cmd_run.c'),
+  files('main.c', 'args.c', 'cmd_run.c', 'cmd_trace.c'),
   dependencies : demtrace_dep, install : true)

@@ -1,0 +1,205 @@
+/*
+** demtrace traces: what a run did, step by step, in one SQLite database
+** (spec: trace.md; schema: docs/trace-schema.md).
+**
+** Writing: dt_trace_output_open() creates the database and
+** dt_trace_output_make() turns it into a dt_output for the run loop, which
+** records the run's identity, a state hash every hash_stride steps,
+** zstd-compressed snapshots every snapshot_every steps (step 0 and the final
+** step always), the KPI series and events. Writes are batched in
+** transactions; a snapshot and every hash before it are committed when the
+** snapshot is written, so a run killed at any moment leaves a valid database
+** that can be resumed from its last snapshot.
+**
+** Reading: dt_trace_open() opens a trace read-only after checking that it is
+** a demtrace trace of this schema version and intact (PRAGMA quick_check);
+** every refusal is one line naming the file.
+**
+** Replay and resume re-create the world from the run's recorded scene
+** (canonical text) and options, restore a snapshot and step forward.
+*/
+#ifndef DEMTRACE_TRACE_H
+#define DEMTRACE_TRACE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "demtrace/errors.h"
+#include "demtrace/run.h"
+#include "demtrace/scene.h"
+#include "demtrace/world.h"
+
+#define DT_TRACE_SCHEMA_VERSION 1
+#define DT_HASH_GROUPS 5  /* positions, velocities, rotations, walls, contacts */
+
+/* ---- writing ------------------------------------------------------------ */
+
+typedef struct dt_trace_options {
+    bool hashes;                /* record state hashes (default true) */
+    uint32_t hash_stride;       /* every N steps, >= 1 (default 1); the final step always */
+    bool snapshots;             /* record snapshots (default true) */
+    uint64_t snapshot_every;    /* steps between snapshots, >= 1 (default 1000) ... */
+    double snapshot_every_time; /* ... or, when > 0, simulated seconds (rounded to steps) */
+    int zstd_level;             /* default 3 */
+    uint32_t commit_every;      /* steps per transaction at most (default 1000) ... */
+    double commit_seconds;      /* ... or wall-clock seconds at most (default 0.5) */
+} dt_trace_options;
+
+dt_trace_options dt_default_trace_options(void);
+
+typedef struct dt_trace_output dt_trace_output;
+
+/* Create a trace at `path`. An existing file is refused unless `overwrite`
+** (the command line's --force), which replaces it. */
+dt_trace_output *dt_trace_output_open(const char *path, const dt_trace_options *options,
+                                      bool overwrite, dt_error *err);
+/* Open an existing trace (a study) to add one more run to it. */
+dt_trace_output *dt_trace_output_open_study(const char *path, const dt_trace_options *options,
+                                            dt_error *err);
+dt_output dt_trace_output_make(dt_trace_output *trace);
+/* The run's id once begin has run (0 before). */
+int64_t dt_trace_output_run(const dt_trace_output *trace);
+/* A final KPI of the run; details is JSON text or NULL. */
+int dt_trace_output_kpi_final(dt_trace_output *trace, const char *name, double value,
+                              const char *details, dt_error *err);
+/* Commit what is pending and close; a run that never reached end keeps
+** status "running" (a reader sees it as interrupted). */
+void dt_trace_output_close(dt_trace_output *trace);
+
+/* ---- reading ------------------------------------------------------------ */
+
+typedef struct dt_trace dt_trace;
+
+dt_trace *dt_trace_open(const char *path, dt_error *err);
+void dt_trace_close(dt_trace *trace);
+const char *dt_trace_path(const dt_trace *trace);
+
+/* Run ids in increasing order into *ids (malloc'd, caller frees). */
+int dt_trace_list_runs(dt_trace *trace, int64_t **ids, int *count, dt_error *err);
+
+typedef struct dt_trace_run_info {
+    int64_t id;
+    char scene_name[DT_NAME_MAX];
+    char case_name[DT_NAME_MAX];
+    char *scene_source;         /* the scene file's path as given */
+    char *scene_text;           /* canonical text; NULL when the scene was built in code */
+    uint64_t seed;
+    dt_integrator_kind integrator;
+    dt_convention convention;
+    dt_run_options options;     /* threads, deterministic or not */
+    double time_step, duration; /* s */
+    int particle_count, wall_count;
+    uint32_t hash_stride;
+    uint64_t snapshot_every;    /* steps; 0 when snapshots were off */
+    char *build_version, *build_compiler, *build_type, *build_flags, *cpu_model;
+    char *command_line;
+    char *started_utc, *ended_utc;  /* ISO 8601; ended NULL while running */
+    char *status;               /* "running", "completed", "failed: ...", "interrupted" */
+    int resumed;                /* times the run was resumed */
+    /* what the trace holds for it */
+    int64_t hash_rows, snapshot_rows;
+    uint64_t last_hash_step, last_snapshot_step;  /* valid when the rows exist */
+} dt_trace_run_info;
+
+int dt_trace_run_info_read(dt_trace *trace, int64_t run, dt_trace_run_info *out, dt_error *err);
+void dt_trace_run_info_free(dt_trace_run_info *info);
+
+typedef struct dt_step_hash {
+    uint64_t step;
+    double time;                     /* s */
+    uint64_t state;                  /* the step's hash */
+    uint64_t group[DT_HASH_GROUPS];  /* per field group */
+} dt_step_hash;
+
+const char *dt_hash_group_name(int group);
+
+/* Recorded hashes with first <= step <= last, by step (malloc'd). */
+int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,
+                         dt_step_hash **out, size_t *count, dt_error *err);
+
+/* The step of the last snapshot at or before `step`: 1 found, 0 none, -1 error. */
+int dt_trace_find_snapshot(dt_trace *trace, int64_t run, uint64_t step, uint64_t *found,
+                           dt_error *err);
+/* The zstd blob of the snapshot at `step` (malloc'd) and its uncompressed size. */
+int dt_trace_read_snapshot(dt_trace *trace, int64_t run, uint64_t step, void **blob,
+                           size_t *size, uint64_t *raw_size, dt_error *err);
+/* Restore the world (built from the run's scene) to the snapshot at `step`. */
+int dt_trace_restore(dt_trace *trace, int64_t run, uint64_t step, dt_world *world,
+                     dt_error *err);
+
+typedef struct dt_kpi_sample {
+    uint64_t step;
+    double time, value;              /* NaN when the KPI was not finite */
+} dt_kpi_sample;
+
+/* Names of the run's KPI series (malloc'd array of malloc'd strings; free with
+** dt_trace_free_names). */
+int dt_trace_kpi_names(dt_trace *trace, int64_t run, char ***names, int *count, dt_error *err);
+void dt_trace_free_names(char **names, int count);
+int dt_trace_read_kpi_series(dt_trace *trace, int64_t run, const char *name,
+                             dt_kpi_sample **out, size_t *count, dt_error *err);
+/* A final KPI: 1 found (details malloc'd or NULL), 0 absent, -1 error. */
+int dt_trace_read_kpi_final(dt_trace *trace, int64_t run, const char *name, double *value,
+                            char **details, dt_error *err);
+
+/* Load the run's scene from its canonical text (dt_scene_free it). */
+int dt_trace_load_scene(dt_trace *trace, const dt_trace_run_info *info, dt_scene *scene,
+                        dt_error *err);
+
+/* The world of a run at exactly `step`: its snapshot at or before `step`
+** restored, then stepped forward. The scene is `scene`, or (NULL) loaded
+** from the trace into *loaded, which the world points at: destroy the world,
+** then dt_scene_free(loaded). */
+dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
+                            dt_scene *loaded, dt_error *err);
+
+/* The world's state as CSV: "id,x,y,z,vx,vy,vz,wx,wy,wz,radius", one row
+** per particle, SI units, 17 significant digits (exact doubles). */
+int dt_trace_export_csv(const dt_world *world, const char *csv_path, dt_error *err);
+
+/* ---- replay and resume -------------------------------------------------- */
+
+typedef struct dt_replay_options {
+    uint64_t from_step;        /* start at the snapshot at or before this step */
+    uint64_t to_step;          /* stop after this step; 0: the last recorded hash */
+    int threads;               /* 0: as recorded */
+    const dt_scene *scene;     /* NULL: the run's recorded scene text */
+} dt_replay_options;
+
+typedef struct dt_replay_report {
+    int64_t run;
+    uint64_t snapshot_step;    /* where the replay started */
+    uint64_t last_step;        /* the last step executed */
+    uint64_t hashes_checked;
+    bool mismatch;
+    uint64_t mismatch_step;
+    unsigned groups_differ;    /* bit g: group g differs (dt_hash_group_name) */
+    uint64_t expected, actual; /* the step hashes at mismatch_step */
+    bool same_build;           /* the trace was written by this build */
+    double seconds;            /* wall-clock */
+} dt_replay_report;
+
+/* Re-execute run `run` (0: the trace's only or last run) from its snapshot
+** at or before from_step and verify every recorded hash. Returns 0 when all
+** agree; -1 with DT_ERR_MISMATCH (and the report filled) at the first step
+** that differs; -1 with another code when the replay could not run. */
+int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay_report *out,
+                    dt_error *err);
+int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *options,
+                       dt_replay_report *out, dt_error *err);
+
+typedef struct dt_resume_options {
+    const dt_scene *scene;     /* NULL: the run's recorded scene text */
+    uint64_t stop_after_step;  /* 0: the scene's end (tests stop early) */
+    bool quiet;                /* no progress line */
+} dt_resume_options;
+
+/* Continue a killed run (0: the trace's last run) from its last snapshot:
+** the rows after that snapshot are deleted, the rest kept, and the run loop
+** (dt_run_world, KPIs included) goes on to the scene's end, appending.
+** *resumed_from gets the snapshot's step. A completed run is refused. */
+int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
+                    uint64_t *resumed_from, dt_error *err);
+
+#endif

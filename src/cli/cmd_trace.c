@@ -1,0 +1,182 @@
+/*
+** demtrace replay | resume | info | export: thin commands over the trace
+** library (include/demtrace/trace.h). Each parses its options, calls one
+** library function and prints its result; messages come from the library.
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/trace.h"
+
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char dt_cmd_replay_usage[] =
+    "usage: demtrace replay TRACE.db [--run N] [--from STEP] [--to STEP] [--threads N]\n"
+    "\n"
+    "Re-executes a run from its snapshot at or before --from (default: step 0)\n"
+    "and verifies every recorded state hash; reports the first step that differs\n"
+    "and which field groups (positions, velocities, rotations, walls, contacts).\n"
+    "Exit status 1 on a difference.\n"
+    "\n"
+    "example:\n"
+    "  demtrace replay a.db --from 5000 --threads 2\n";
+
+const char dt_cmd_resume_usage[] =
+    "usage: demtrace resume TRACE.db [--run N] [--quiet]\n"
+    "\n"
+    "Continues a killed run from its last snapshot to the scene's end, appending\n"
+    "to the trace (rows after that snapshot are recomputed).\n"
+    "\n"
+    "example:\n"
+    "  demtrace resume drawdown.db\n";
+
+const char dt_cmd_info_usage[] =
+    "usage: demtrace info TRACE.db\n"
+    "\n"
+    "Lists the trace's runs: scene, case, integrator, convention, threads, mode,\n"
+    "recorded steps and snapshots, status and build.\n"
+    "\n"
+    "example:\n"
+    "  demtrace info a.db\n";
+
+const char dt_cmd_export_usage[] =
+    "usage: demtrace export TRACE.db --step STEP --output STATE.csv [--run N]\n"
+    "\n"
+    "Writes the state at STEP (re-executed from the snapshot at or before it)\n"
+    "as CSV: id,x,y,z,vx,vy,vz,wx,wy,wz,radius (SI units, exact doubles).\n"
+    "\n"
+    "example:\n"
+    "  demtrace export a.db --step 1200 --output a-1200.csv\n";
+
+/* Parse the common shape "CMD TRACE [options]"; 1: --help printed. */
+static int parse(const char *name, const char *usage, int argc, char **argv, const dt_arg *table,
+                 int count, const char **trace, dt_error *err)
+{
+    const char *positional[1];
+    int positional_count;
+    bool help;
+    if (dt_args_parse(name, argc, argv, table, count, positional, 1, &positional_count, &help, err))
+        return -1;
+    if (help) {
+        fputs(usage, stdout);
+        return 1;
+    }
+    if (positional_count != 1)
+        return dt_fail(err, DT_ERR_INPUT, "demtrace %s: expected a trace file; see demtrace %s --help",
+                       name, name);
+    *trace = positional[0];
+    return 0;
+}
+
+int dt_cmd_replay(int argc, char **argv)
+{
+    int run = 0, from = 0, to = 0, threads = 0;
+    const dt_arg table[] = {
+        {"--run", DT_ARG_COUNT, &run, 1}, {"--from", DT_ARG_COUNT, &from, 0},
+        {"--to", DT_ARG_COUNT, &to, 1}, {"--threads", DT_ARG_COUNT, &threads, 1},
+    };
+    const char *path = NULL;
+    dt_error err = {0};
+    int rc = parse("replay", dt_cmd_replay_usage, argc, argv, table, 4, &path, &err);
+    if (rc) return rc > 0 ? 0 : dt_cli_report("replay", &err);
+    dt_replay_options o = {.from_step = (uint64_t)from, .to_step = (uint64_t)to, .threads = threads};
+    dt_replay_report report;
+    if (dt_trace_replay_ex(path, run, &o, &report, &err)) return dt_cli_report("replay", &err);
+    printf("%s: run %" PRId64 ": %" PRIu64 " hashes verified, steps %" PRIu64 " to %" PRIu64
+           " (from the snapshot at step %" PRIu64 ") in %.2f s%s\n", path, report.run,
+           report.hashes_checked, report.snapshot_step, report.last_step, report.snapshot_step,
+           report.seconds, report.same_build ? "" : "; written by another build");
+    return 0;
+}
+
+int dt_cmd_resume(int argc, char **argv)
+{
+    int run = 0;
+    bool quiet = false;
+    const dt_arg table[] = {{"--run", DT_ARG_COUNT, &run, 1}, {"--quiet", DT_ARG_FLAG, &quiet, 0}};
+    const char *path = NULL;
+    dt_error err = {0};
+    int rc = parse("resume", dt_cmd_resume_usage, argc, argv, table, 2, &path, &err);
+    if (rc) return rc > 0 ? 0 : dt_cli_report("resume", &err);
+    dt_resume_options o = {.quiet = quiet};
+    uint64_t from;
+    if (dt_trace_resume(path, run, &o, &from, &err)) return dt_cli_report("resume", &err);
+    printf("%s: resumed from the snapshot at step %" PRIu64 " and completed\n", path, from);
+    return 0;
+}
+
+static void print_run(const dt_trace_run_info *r)
+{
+    printf("run %" PRId64 ": %s%s%s, %s, %s convention, %d thread%s, %s\n", r->id, r->scene_name,
+           r->case_name[0] ? " / " : "", r->case_name, dt_integrator_name(r->integrator),
+           dt_convention_name(r->convention), r->options.threads, r->options.threads == 1 ? "" : "s",
+           r->options.nondeterministic ? "non-deterministic" : "deterministic");
+    printf("  %d particles, %d walls, dt %.6g s, duration %.6g s\n", r->particle_count,
+           r->wall_count, r->time_step, r->duration);
+    printf("  %" PRId64 " hashes (stride %u, last step %" PRIu64 "), %" PRId64
+           " snapshots (every %" PRIu64 " steps, last %" PRIu64 ")\n", r->hash_rows, r->hash_stride,
+           r->hash_rows ? r->last_hash_step : 0, r->snapshot_rows, r->snapshot_every,
+           r->snapshot_rows ? r->last_snapshot_step : 0);
+    printf("  status %s; started %s, ended %s%s\n", r->status, r->started_utc,
+           r->ended_utc ? r->ended_utc : "-", r->resumed ? " (resumed)" : "");
+    printf("  build demtrace %s, %s, %s, flags \"%s\", cpu %s\n", r->build_version,
+           r->build_compiler, r->build_type, r->build_flags, r->cpu_model);
+    printf("  scene %s%s\n", r->scene_source && r->scene_source[0] ? r->scene_source : "(built in code)",
+           r->scene_text ? "" : ", text not recorded");
+}
+
+int dt_cmd_info(int argc, char **argv)
+{
+    const char *path = NULL;
+    dt_error err = {0};
+    int rc = parse("info", dt_cmd_info_usage, argc, argv, NULL, 0, &path, &err);
+    if (rc) return rc > 0 ? 0 : dt_cli_report("info", &err);
+    dt_trace *trace = dt_trace_open(path, &err);
+    if (!trace) return dt_cli_report("info", &err);
+    int64_t *ids;
+    int count;
+    rc = dt_trace_list_runs(trace, &ids, &count, &err);
+    if (rc == 0) printf("%s: %d run%s\n", path, count, count == 1 ? "" : "s");
+    for (int k = 0; rc == 0 && k < count; k++) {
+        dt_trace_run_info info;
+        rc = dt_trace_run_info_read(trace, ids[k], &info, &err);
+        if (rc == 0) print_run(&info);
+        dt_trace_run_info_free(&info);
+    }
+    if (rc == 0) free(ids);
+    dt_trace_close(trace);
+    return rc ? dt_cli_report("info", &err) : 0;
+}
+
+int dt_cmd_export(int argc, char **argv)
+{
+    int run = 0, step = -1;
+    const char *output = NULL;
+    const dt_arg table[] = {
+        {"--run", DT_ARG_COUNT, &run, 1}, {"--step", DT_ARG_COUNT, &step, 0},
+        {"--output", DT_ARG_STRING, &output, 0},
+    };
+    const char *path = NULL;
+    dt_error err = {0};
+    int rc = parse("export", dt_cmd_export_usage, argc, argv, table, 3, &path, &err);
+    if (rc) return rc > 0 ? 0 : dt_cli_report("export", &err);
+    if (step < 0 || !output) {
+        fputs("demtrace export: expected --step STEP and --output FILE.csv; see demtrace export --help\n",
+              stderr);
+        return 2;
+    }
+    dt_trace *trace = dt_trace_open(path, &err);
+    if (!trace) return dt_cli_report("export", &err);
+    dt_scene scene;
+    dt_world *world = dt_trace_world_at(trace, run, (uint64_t)step, NULL, &scene, &err);
+    dt_trace_close(trace);
+    rc = world ? dt_trace_export_csv(world, output, &err) : -1;
+    if (rc == 0)
+        printf("%s: %d particles at step %d (t = %.9g s)\n", output, dt_world_particle_count(world),
+               step, dt_world_time(world));
+    dt_world_destroy(world);
+    dt_scene_free(&scene);
+    return rc ? dt_cli_report("export", &err) : 0;
+}

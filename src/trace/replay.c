@@ -1,0 +1,222 @@
+/*
+** Replay and resume (spec: trace.md, "replay", "resume").
+**
+** Both rebuild the run's world the same way: the scene from its recorded
+** canonical text (or one the caller passes, for scenes built in code), the
+** recorded thread count and mode, then a snapshot restored. Replay then
+** steps and compares every recorded hash, stopping at the first that
+** differs; resume hands the world to the run loop with the trace reopened
+** for appending.
+*/
+#include "trace/trace_internal.h"
+
+#include "engine/world_impl.h"
+#include "trace/canonical.h"
+#include "trace/identity.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+typedef dt_rebuilt rebuilt;
+
+void dt_rebuilt_free(dt_rebuilt *r)
+{
+    dt_world_destroy(r->world);
+    if (r->own_scene) dt_scene_free(&r->scene);
+    dt_trace_run_info_free(&r->info);
+    memset(r, 0, sizeof *r);
+}
+
+int dt_rebuild(dt_store *s, int64_t run, uint64_t step, const dt_scene *scene, int threads,
+               bool fresh_at_zero, dt_rebuilt *r, dt_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (dt_store_read_run(s, run, &r->info, err)) return -1;
+    const dt_scene *use = scene;
+    if (!use) {
+        if (dt_store_load_scene(s, &r->info, &r->scene, err)) return -1;
+        r->own_scene = true;
+        use = &r->scene;
+    } else if (use->particle_count != r->info.particle_count) {
+        return dt_fail(err, DT_ERR_INPUT, "%s: run %lld had %d particles, the scene given has %d",
+                       s->path, (long long)r->info.id, r->info.particle_count, use->particle_count);
+    }
+    dt_run_options options = r->info.options;
+    if (threads > 0) options.threads = threads;
+    r->world = dt_world_create(use, &options, err);
+    if (!r->world) return dt_error_prefix(err, "%s: run %lld: ", s->path, (long long)r->info.id);
+    int found = dt_store_find_snapshot(s, r->info.id, step, &r->snapshot_step, err);
+    if (found < 0) return -1;
+    if (found == 0)
+        return dt_fail(err, DT_ERR_TRACE, "%s: run %lld has no snapshot at or before step %llu",
+                       s->path, (long long)r->info.id, (unsigned long long)step);
+    if (fresh_at_zero && r->snapshot_step == 0) return 0;
+    return dt_store_restore(s, r->info.id, r->snapshot_step, r->world, err);
+}
+
+static double seconds_since(const struct timespec *t0)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)(now.tv_sec - t0->tv_sec) + 1e-9 * (double)(now.tv_nsec - t0->tv_nsec);
+}
+
+/* "velocities, contacts" */
+static void group_list(unsigned groups, char *out, size_t size)
+{
+    out[0] = '\0';
+    for (int g = 0; g < DT_HASH_GROUPS; g++) {
+        if (!(groups & (1u << g))) continue;
+        size_t used = strlen(out);
+        snprintf(out + used, size - used, "%s%s", used ? ", " : "", dt_hash_group_name(g));
+    }
+    if (!out[0]) snprintf(out, size, "only the step header");
+}
+
+static int mismatch(const char *path, const rebuilt *r, const dt_replay_report *out, dt_error *err)
+{
+    char groups[128];
+    group_list(out->groups_differ, groups, sizeof groups);
+    const char *why = r->info.options.nondeterministic
+        ? "; the run was non-deterministic, so its hashes are not expected to repeat"
+        : (!out->same_build ? "; the trace was written by another build" : "");
+    return dt_fail(err, DT_ERR_MISMATCH, "%s: run %lld: step %llu differs from the recorded hash "
+                   "(%s differ; replayed from the snapshot at step %llu)%s", path,
+                   (long long)r->info.id, (unsigned long long)out->mismatch_step, groups,
+                   (unsigned long long)r->snapshot_step, why);
+}
+
+int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o,
+                       dt_replay_report *out, dt_error *err)
+{
+    dt_replay_options defaults = {0};
+    if (!o) o = &defaults;
+    dt_replay_report scratch_report;
+    if (!out) out = &scratch_report;
+    memset(out, 0, sizeof *out);
+    struct timespec t0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    dt_trace *trace = dt_trace_open(path, err);
+    if (!trace) return -1;
+    rebuilt r;
+    dt_step_hash *hashes = NULL;
+    size_t count = 0;
+    int rc = dt_rebuild(&trace->store, run, o->from_step, o->scene, o->threads, false, &r, err);
+    if (rc == 0) {
+        out->run = r.info.id;
+        out->snapshot_step = r.snapshot_step;
+        out->same_build = dt_build_identity_same(r.info.build_version, r.info.build_compiler,
+                                                 r.info.build_type, r.info.build_flags);
+        uint64_t to = o->to_step ? o->to_step : r.info.last_hash_step;
+        if (r.info.hash_rows == 0)
+            rc = dt_fail(err, DT_ERR_TRACE, "%s: run %lld recorded no hashes; nothing to verify",
+                         path, (long long)r.info.id);
+        else
+            rc = dt_trace_read_hashes(trace, r.info.id, r.snapshot_step, to, &hashes, &count, err);
+    }
+    dt_bytes scratch = {0};
+    uint64_t last = count ? hashes[count - 1].step : r.snapshot_step;
+    for (size_t k = 0; rc == 0 && k < count;) {
+        dt_world *w = r.world;
+        if (w->step == hashes[k].step) {
+            dt_state_hash h;
+            if (dt_state_hash_compute(w, &scratch, &h)) {
+                rc = dt_fail(err, DT_ERR_INTERNAL, "replay: out of memory");
+                break;
+            }
+            out->hashes_checked++;
+            if (h.state != hashes[k].state) {
+                out->mismatch = true;
+                out->mismatch_step = w->step;
+                out->expected = hashes[k].state;
+                out->actual = h.state;
+                for (int g = 0; g < DT_HASH_GROUPS; g++)
+                    if (h.group[g] != hashes[k].group[g]) out->groups_differ |= 1u << g;
+                rc = mismatch(path, &r, out, err);
+                break;
+            }
+            k++;
+        }
+        if (w->step >= last) break;
+        if (dt_world_step(w, err)) {
+            dt_error_prefix(err, "%s: run %lld: replay: ", path, (long long)r.info.id);
+            rc = -1;
+        }
+    }
+    if (r.world) out->last_step = r.world->step;
+    out->seconds = seconds_since(&t0);
+    dt_bytes_free(&scratch);
+    free(hashes);
+    dt_rebuilt_free(&r);
+    dt_trace_close(trace);
+    return rc;
+}
+
+dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
+                            dt_scene *loaded, dt_error *err)
+{
+    dt_rebuilt r;
+    dt_scene_init(loaded);
+    if (dt_rebuild(&trace->store, run, step, scene, 0, false, &r, err)) {
+        dt_rebuilt_free(&r);
+        return NULL;
+    }
+    while (r.world->step < step)
+        if (dt_world_step(r.world, err)) {
+            dt_error_prefix(err, "%s: run %lld: ", trace->store.path, (long long)r.info.id);
+            dt_rebuilt_free(&r);
+            return NULL;
+        }
+    dt_world *world = r.world;
+    r.world = NULL;
+    if (r.own_scene) {
+        *loaded = r.scene;  /* the world points at it: it moves to the caller */
+        r.own_scene = false;
+    }
+    dt_rebuilt_free(&r);
+    return world;
+}
+
+int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay_report *out,
+                    dt_error *err)
+{
+    dt_replay_options o = {.from_step = from_step};
+    return dt_trace_replay_ex(path, run, &o, out, err);
+}
+
+int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
+                    uint64_t *resumed_from, dt_error *err)
+{
+    dt_resume_options defaults = {0};
+    if (!o) o = &defaults;
+    dt_trace *trace = dt_trace_open(path, err);
+    if (!trace) return -1;
+    rebuilt r = {0};
+    dt_trace_run_info info;
+    int rc = dt_store_read_run(&trace->store, run, &info, err);
+    if (rc == 0) {
+        if (strcmp(info.status, "completed") == 0)
+            rc = dt_fail(err, DT_ERR_INPUT, "%s: run %lld is completed (last step %llu); nothing to "
+                         "resume", path, (long long)info.id, (unsigned long long)info.last_hash_step);
+        run = info.id;
+        dt_trace_run_info_free(&info);
+    }
+    if (rc == 0) rc = dt_rebuild(&trace->store, run, UINT64_MAX, o->scene, 0, true, &r, err);
+    /* The reader goes before the writer opens the file. */
+    dt_trace_close(trace);
+    dt_trace_output *writer = NULL;
+    if (rc == 0 && !(writer = dt_trace_output_reopen(path, run, r.snapshot_step, err))) rc = -1;
+    if (rc == 0) {
+        if (resumed_from) *resumed_from = r.snapshot_step;
+        dt_output out = dt_trace_output_make(writer);
+        dt_run_identity id = {.scene = r.world->scene, .options = r.info.options,
+                              .command_line = r.info.command_line};
+        dt_run_control control = {.stop_after_step = o->stop_after_step, .quiet = o->quiet};
+        rc = dt_run_world(r.world, &id, &out, &control, err);
+    }
+    dt_trace_output_close(writer);
+    dt_rebuilt_free(&r);
+    return rc;
+}

@@ -1,0 +1,161 @@
+/*
+** Kill tests: a child writes a trace through the run loop and is killed
+** with SIGKILL at pseudo-random moments (one before it can have written a
+** snapshot). Each time the trace must open and pass its integrity check;
+** when it holds a snapshot, resuming it must end with every hash of the
+** uninterrupted run.
+*/
+#include "test_trace_util.h"
+
+#include <signal.h>
+#include <stdbool.h>
+#include <sys/wait.h>
+#include <time.h>
+
+#define BED_STEPS 4000
+
+static void bed_scene(dt_scene *bed)
+{
+    falling_bed(bed, 300, DT_MODEL_EEPA, true, 33);
+    bed->duration = BED_STEPS * bed->time_step;
+}
+
+static dt_trace_options kill_options(void)
+{
+    dt_trace_options o = dt_default_trace_options();
+    o.snapshot_every = 100;
+    o.commit_every = 37;  /* transactions end between snapshots, too */
+    return o;
+}
+
+static void sleep_ms(double ms)
+{
+    struct timespec t = {(time_t)(ms / 1000), (long)(fmod(ms, 1000.0) * 1e6)};
+    nanosleep(&t, NULL);
+}
+
+/* Start the run in a child, kill it after `ms` milliseconds; true when it
+** was killed (not finished first). */
+static int run_and_kill(const char *path, double ms)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        dt_scene bed;
+        bed_scene(&bed);
+        dt_trace_options o = kill_options();
+        dt_error err;
+        _exit(record(path, &bed, &o, 0, &err) == 0 ? 0 : 1);
+    }
+    sleep_ms(ms);
+    kill(pid, SIGKILL);
+    int status;
+    waitpid(pid, &status, 0);
+    return WIFSIGNALED(status);
+}
+
+static uint64_t next_random(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+static void killed_runs_resume_to_the_same_hashes(void)
+{
+    dt_scene bed;
+    bed_scene(&bed);
+    char whole[1024], path[1024];
+    tmp_path(whole, sizeof whole, "whole.db");
+    dt_trace_options o = kill_options();
+    dt_error err;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    CHECK(record(whole, &bed, &o, 0, &err) == 0);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double run_ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
+    dt_test_report("uninterrupted: %d steps in %.0f ms, trace %ld bytes", BED_STEPS, run_ms,
+                   file_size(whole));
+    dt_trace *t = dt_trace_open(whole, &err);
+    dt_step_hash *reference;
+    size_t n_reference;
+    CHECK(dt_trace_read_hashes(t, 1, 0, UINT64_MAX, &reference, &n_reference, &err) == 0);
+    dt_trace_close(t);
+    CHECK(n_reference == BED_STEPS + 1);
+
+    uint64_t rng = 20240611;
+    int resumed = 0, without_snapshot = 0;
+    for (int attempt = 0; attempt < 5; attempt++) {
+        /* the first moment is before the child can have written anything
+        ** much; the others anywhere in the run */
+        double ms = attempt == 0 ? 1.0 : run_ms * (0.05 + 0.65 * (double)(next_random(&rng) >> 11) * 0x1.0p-53);
+        tmp_path(path, sizeof path, "killed.db");
+        if (!run_and_kill(path, ms)) {
+            dt_test_report("attempt %d: the run finished before the kill at %.0f ms", attempt, ms);
+            continue;
+        }
+        if (access(path, F_OK) != 0) {
+            dt_test_report("attempt %d: killed at %.1f ms before the trace existed", attempt, ms);
+            without_snapshot++;
+            continue;
+        }
+        t = dt_trace_open(path, &err);
+        CHECK_MSG(t, "attempt %d (killed at %.1f ms): %s", attempt, ms, err.message);
+        dt_trace_run_info info;
+        int runs = 0;
+        int64_t *ids;
+        CHECK(dt_trace_list_runs(t, &ids, &runs, &err) == 0);
+        free(ids);
+        uint64_t hashes = 0, snapshots = 0;
+        bool finished = false;
+        if (runs == 1) {
+            CHECK(dt_trace_run_info_read(t, 1, &info, &err) == 0);
+            finished = strcmp(info.status, "completed") == 0;
+            CHECK_MSG(finished || strcmp(info.status, "running") == 0, "status %s", info.status);
+            hashes = (uint64_t)info.hash_rows;
+            snapshots = (uint64_t)info.snapshot_rows;
+            dt_trace_run_info_free(&info);
+        }
+        dt_trace_close(t);
+        if (finished) {
+            dt_test_report("attempt %d: the run had completed when killed at %.0f ms", attempt, ms);
+            continue;
+        }
+        if (snapshots == 0) {
+            uint64_t from;
+            CHECK(dt_trace_resume(path, 0, NULL, &from, &err) < 0);
+            dt_test_report("attempt %d: killed at %.1f ms with %d runs and no snapshot: %s",
+                           attempt, ms, runs, err.message);
+            without_snapshot++;
+            continue;
+        }
+        dt_resume_options ro = {.scene = &bed, .quiet = true};
+        uint64_t from;
+        CHECK_MSG(dt_trace_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
+        t = dt_trace_open(path, &err);
+        CHECK(t);
+        dt_step_hash *got;
+        size_t n;
+        CHECK(dt_trace_read_hashes(t, 1, 0, UINT64_MAX, &got, &n, &err) == 0);
+        CHECK(dt_trace_run_info_read(t, 1, &info, &err) == 0);
+        CHECK_STR(info.status, "completed");
+        dt_trace_run_info_free(&info);
+        dt_trace_close(t);
+        CHECK(n == n_reference);
+        for (size_t k = 0; k < n; k++)
+            CHECK_MSG(got[k].step == reference[k].step && got[k].state == reference[k].state,
+                      "attempt %d: step %zu differs after resuming from %llu", attempt, k,
+                      (unsigned long long)from);
+        free(got);
+        dt_test_report("attempt %d: killed at %.1f ms (%llu hashes, %llu snapshots committed); "
+                       "resumed from step %llu, all %zu hashes equal", attempt, ms,
+                       (unsigned long long)hashes, (unsigned long long)snapshots,
+                       (unsigned long long)from, n);
+        resumed++;
+    }
+    CHECK(resumed >= 2);
+    free(reference);
+    dt_scene_free(&bed);
+}
+
+DT_TESTS(DT_TEST(killed_runs_resume_to_the_same_hashes))
