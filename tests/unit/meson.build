@@ -5,3 +5,20 @@ foreach t : ['collision', 'eepa', 'rolling', 'neighbour', 'determinism']
   test(t, exe, suite : 'unit', env : test_env, timeout : 300)
 endforeach
 # unit tests register here
+
+# Scene loader: loading and messages, overrides and cases, generators and
+# positions files.
+foreach t : ['scene', 'scene_overrides', 'scene_generate']
+  exe = executable('test_' + t, files('test_' + t + '.c'),
+    dependencies : [demtrace_dep, harness_dep])
+  test(t, exe, suite : 'unit', env : test_env,
+    workdir : meson.current_source_dir())
+endforeach
+# trace: snapshots, the SQLite store, replay/resume, kill tests
+foreach t : ['trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
+  exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
+  test(t, exe, suite : 'unit', env : test_env, timeout : 600)
+endforeach
+# measurements: sphere-box volume, voidage, kinetic energy, angle of repose
+test_kpi = executable('test_kpi', files('test_kpi.c'), dependencies : [demtrace_dep, harness_dep])
+test('kpi', test_kpi, suite : 'unit', env : test_env)

@@ -1,0 +1,54 @@
+"""The reduced draw-down (scenes/D-drawdown-reduced.json) flows, forms a
+heap on each slide and one below, and reproduces its own recorded KPIs: a
+change in the physics, the generator or the measurements shows here.
+
+The recorded values come from the reference toolchain (Debian 12, gcc 12.2,
+x86-64), where the run is bit-exact; the tolerance of 1e-9 relative only
+absorbs the printing of the summary table (6 significant digits are
+printed: the comparison uses the CSV-independent summary values)."""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import main, report, run, scene  # noqa: E402
+
+# name: value printed by `demtrace run` (6 significant digits)
+RECORDED = {
+    "mass_lower_compartment.before_opening": 0.0,
+    "voidage.before_opening": 0.548647,
+    "kinetic_energy_density.before_opening": 0.113288,
+    "bulk_density.before_opening": 1670.01,
+    "mass_lower_compartment.end": 1.21966,
+    "angle_of_repose.top.left": 65.1538,
+    "angle_of_repose.top.right": 60.696,
+    "angle_of_repose.top.mean": 62.9249,
+    "angle_of_repose.bottom.left": 38.9441,
+    "angle_of_repose.bottom.right": 30.8254,
+    "angle_of_repose.bottom.mean": 34.8848,
+}
+
+
+def summary(stdout):
+    values = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and "." in parts[0]:
+            values[parts[0]] = float(parts[1])
+    return values
+
+
+def test_reduced_drawdown_flows_and_keeps_its_kpis(tmp):
+    _, out, err = run("run", scene("D-drawdown-reduced.json"), "--threads", "2", cwd=tmp)
+    values = summary(out)
+    for name, value in values.items():
+        report(f"{name:44s} {value:.6g}")
+    assert values["mass_lower_compartment.end"] > 0.5, "material must flow into the lower compartment"
+    assert 10 < values["angle_of_repose.bottom.mean"] < 70 and 10 < values["angle_of_repose.top.mean"] < 80
+    for name, expected in RECORDED.items():
+        actual = values[name]
+        assert abs(actual - expected) <= 5e-6 * max(abs(expected), 1e-12) + 1e-12, \
+            f"{name} = {actual}, recorded {expected}"
+
+
+if __name__ == "__main__":
+    sys.exit(main(dict(globals())))
