@@ -10,7 +10,7 @@ from clitest import main, near, read_csv, report, run, scene  # noqa: E402
 
 def run_cases(tmp, scene_file, *extra):
     out = os.path.join(tmp, "k.csv")
-    run("run", scene(scene_file), "--all-cases", "--csv", out, "--quiet", *extra)
+    run("run", scene(scene_file), "--all-cases", "--csv", out, "--quiet", *extra, cwd=tmp)
     return lambda case: read_csv(os.path.join(tmp, f"k-{case}.csv"))
 
 
