@@ -215,8 +215,10 @@ static void assemble(void *context, int worker, int workers)
     int begin, end;
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
     if (begin == end) return;
-    memcpy(world->pp.j + world->pp.start[begin], buf->pairs, sizeof(int32_t) * (size_t)buf->pair_count);
-    memcpy(world->pw.j + world->pw.start[begin], buf->walls, sizeof(int32_t) * (size_t)buf->wall_count);
+    if (buf->pair_count)
+        memcpy(world->pp.j + world->pp.start[begin], buf->pairs, sizeof(int32_t) * (size_t)buf->pair_count);
+    if (buf->wall_count)
+        memcpy(world->pw.j + world->pw.start[begin], buf->walls, sizeof(int32_t) * (size_t)buf->wall_count);
     for (int i = begin; i < end; i++) {
         for (int k = world->pp.start[i]; k < world->pp.start[i + 1]; k++) world->pp.i[k] = i;
         for (int k = world->pw.start[i]; k < world->pw.start[i + 1]; k++) world->pw.i[k] = i;
