@@ -50,9 +50,9 @@ static inline void particle_pairs(dt_world *world, int begin, int end,
             if (pp->touching[k]) dt_contact_clear(pp, k);
             continue;
         }
-        double dist = sqrt(d2);
+        double dist = sqrt(d2), inv_dist = 1.0 / dist;
         dt_contact_geometry g;
-        for (int c = 0; c < 3; c++) g.n[c] = d[c] / dist;
+        for (int c = 0; c < 3; c++) g.n[c] = d[c] * inv_dist;
         g.overlap = sum - dist;
         g.r_eff = ri * rj / sum;
         double mi = p->mass[i], mj = p->mass[j];
@@ -117,7 +117,8 @@ static inline void wall_contacts(dt_world *world, int begin, int end,
             if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
                 for (int c = 0; c < 3; c++) g.n[c] = -wall->normal[c];
             } else {
-                for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) / distance;
+                double inv = 1.0 / distance;
+                for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) * inv;
             }
             g.overlap = ri - distance;
             g.r_eff = ri;

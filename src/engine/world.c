@@ -45,6 +45,7 @@ static void fill_pair_params(dt_pair_params *pp, const dt_scene *scene,
     pp->g_star = 1.0 / (sa + sb);
     pp->damp_normal = 2.0 * rules->damping_factor * in->beta_normal;
     pp->damp_tangential = 2.0 * rules->damping_factor * in->beta_tangential;
+    pp->root_kt_over_kn = sqrt(4.0 * pp->g_star / pp->e_star);
     pp->friction = in->friction;
     pp->rolling_friction = in->has_rolling ? in->rolling_friction : 0.0;
     if (in->model == DT_MODEL_EEPA) {

@@ -33,6 +33,7 @@ typedef struct dt_pair_params {
     double g_star;          /* G*, Pa */
     double damp_normal;     /* 2 c_conv beta_n: F_n^d = damp_normal sqrt(m* k_n) rate */
     double damp_tangential; /* 2 c_conv beta_t */
+    double root_kt_over_kn; /* sqrt(k_t / k_n) = sqrt(4 G* / E*) for Hertz-Mindlin */
     double friction;        /* mu_s */
     double rolling_friction;/* mu_r (0 without rolling) */
     /* EEPA (model == DT_MODEL_EEPA) */

@@ -43,7 +43,7 @@ typedef struct dt_contact_memory {
     dt_eepa_state *eepa;    /* or NULL */
 } dt_contact_memory;
 
-static inline void dt_contact_law(const dt_pair_params *pp,
+__attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_params *pp,
                                   const dt_convention_rules *rules,
                                   const dt_contact_geometry *g,
                                   dt_contact_memory mem, double dt,
@@ -51,27 +51,32 @@ static inline void dt_contact_law(const dt_pair_params *pp,
                                   dt_contact_result *out)
 {
     double k_n, f_min = 0.0, k_t_scale = 1.0;
+    double root = sqrt(g->r_eff * g->overlap);  /* sqrt(R* delta), shared by k_n and k_t */
     bool is_eepa = eepa && pp->model == DT_MODEL_EEPA;
     if (is_eepa) {
         out->fn_elastic = dt_eepa_normal(pp, g->r_eff, g->overlap, mem.eepa, &k_n, &f_min);
         k_t_scale = pp->eepa_ksf;
     } else {
-        out->fn_elastic = dt_hertz_normal(pp, g->r_eff, g->overlap, &k_n);
+        out->fn_elastic = dt_hertz_normal(pp, root, g->overlap, &k_n);
     }
+    double k_t = k_t_scale * 8.0 * pp->g_star * root;
+    /* sqrt(m* k) of the viscous terms: for Hertz-Mindlin k_t / k_n is the
+    ** constant 4 G* / E*, so one square root serves both */
+    double root_mk_n = sqrt(g->m_eff * k_n);
+    double root_mk_t = is_eepa ? sqrt(g->m_eff * k_t) : root_mk_n * pp->root_kt_over_kn;
     double rate = dt_dot3(g->v_rel, g->n);  /* overlap growth, > 0 approaching */
-    out->fn_total = out->fn_elastic + pp->damp_normal * sqrt(g->m_eff * k_n) * rate;
+    out->fn_total = out->fn_elastic + pp->damp_normal * root_mk_n * rate;
     out->clamped = 0;
     if (!is_eepa && rules->clamp_normal && out->fn_total < 0.0) {
         out->fn_total = 0.0;
         out->clamped = 1;
     }
 
-    double k_t = k_t_scale * 8.0 * pp->g_star * sqrt(g->r_eff * g->overlap);
     double v_t[3];
     dt_tangential_part(g->v_rel, g->n, v_t);
     double coulomb = pp->friction * (out->fn_elastic - f_min);
     out->slides = dt_tangential_force(rules, mem.spring, g->n, v_t, k_t,
-                                      pp->damp_tangential * sqrt(g->m_eff * k_t),
+                                      pp->damp_tangential * root_mk_t,
                                       coulomb, out->fn_total, dt, out->f_t);
 
     out->moment[0] = out->moment[1] = out->moment[2] = 0.0;

@@ -49,7 +49,7 @@ static inline void dt_eepa_adhesion_branch(const dt_pair_params *pp, double k2,
 ** and F_min, and advances the history. A fresh state (all zero) is a new
 ** contact: its first evaluation is on the loading branch (k_2 > k_1), which
 ** sets F_min and k_a. */
-static inline double dt_eepa_normal(const dt_pair_params *pp, double r_eff,
+__attribute__((always_inline)) static inline double dt_eepa_normal(const dt_pair_params *pp, double r_eff,
                                     double overlap, dt_eepa_state *s,
                                     double *k_n, double *f_min)
 {

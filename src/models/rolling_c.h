@@ -12,7 +12,7 @@
 #include "models/vec3.h"
 
 /* moment: the stored M on i, updated in place. */
-static inline void dt_rolling_moment(const dt_convention_rules *rules,
+__attribute__((always_inline)) static inline void dt_rolling_moment(const dt_convention_rules *rules,
                                      double moment[3], const double n[3],
                                      const double w_rel[3], double k_t,
                                      double r_eff, double limit, double dt)

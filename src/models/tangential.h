@@ -19,7 +19,7 @@
 
 /* history: S (force) or xi (displacement); v_t: tangential relative velocity
 ** of i at the contact; returns 1 when the contact slides. */
-static inline int dt_tangential_force(const dt_convention_rules *rules,
+__attribute__((always_inline)) static inline int dt_tangential_force(const dt_convention_rules *rules,
                                       double history[3], const double n[3],
                                       const double v_t[3], double k_t,
                                       double damping, double limit_elastic,

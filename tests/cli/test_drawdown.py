@@ -3,9 +3,10 @@ heap on each slide and one below, and reproduces its own recorded KPIs: a
 change in the physics, the generator or the measurements shows here.
 
 The recorded values come from the reference toolchain (Debian 12, gcc 12.2,
-x86-64), where the run is bit-exact; the tolerance of 1e-9 relative only
-absorbs the printing of the summary table (6 significant digits are
-printed: the comparison uses the CSV-independent summary values)."""
+x86-64), where the run is bit-exact; the summary table prints 6 significant
+digits, hence the 5e-6 relative tolerance. The flow is chaotic: any change
+to the bits of the physics moves the angles by degrees, so this test fails
+on every such change and its values are re-recorded with the reason."""
 import os
 import sys
 
@@ -15,16 +16,16 @@ from clitest import main, report, run, scene  # noqa: E402
 # name: value printed by `demtrace run` (6 significant digits)
 RECORDED = {
     "mass_lower_compartment.before_opening": 0.0,
-    "voidage.before_opening": 0.548647,
-    "kinetic_energy_density.before_opening": 0.113288,
-    "bulk_density.before_opening": 1670.01,
-    "mass_lower_compartment.end": 1.21966,
-    "angle_of_repose.top.left": 65.1538,
-    "angle_of_repose.top.right": 60.696,
-    "angle_of_repose.top.mean": 62.9249,
-    "angle_of_repose.bottom.left": 38.9441,
-    "angle_of_repose.bottom.right": 30.8254,
-    "angle_of_repose.bottom.mean": 34.8848,
+    "voidage.before_opening": 0.551391,
+    "kinetic_energy_density.before_opening": 0.0497598,
+    "bulk_density.before_opening": 1659.85,
+    "mass_lower_compartment.end": 1.13457,
+    "angle_of_repose.top.left": 67.2669,
+    "angle_of_repose.top.right": 58.9233,
+    "angle_of_repose.top.mean": 63.0951,
+    "angle_of_repose.bottom.left": 33.5165,
+    "angle_of_repose.bottom.right": 38.991,
+    "angle_of_repose.bottom.mean": 36.2537,
 }
 
 

@@ -96,7 +96,7 @@ static void equals_hertz_without_plasticity_or_adhesion(void)
     for (int k = 0; k < 7; k++) {
         double kn_e, kn_h, f_min;
         double fe = dt_eepa_normal(&pp, 0.25, deltas[k], &s, &kn_e, &f_min);
-        double fh = dt_hertz_normal(&pp, 0.25, deltas[k], &kn_h);
+        double fh = dt_hertz_normal(&pp, sqrt(0.25 * deltas[k]), deltas[k], &kn_h);
         double off = fabs(fe / fh - 1);
         if (off > worst) worst = off;
         CHECK_REL(kn_e, kn_h, 1e-14);
