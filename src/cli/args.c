@@ -84,3 +84,17 @@ int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *tabl
     }
     return 0;
 }
+
+int dt_parse_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err)
+{
+    const char *equals = strchr(text, '=');
+    if (!equals || equals == text)
+        return dt_fail(err, DT_ERR_INPUT, "demtrace: --set: expected PATH=VALUE, got \"%s\"", text);
+    size_t length = (size_t)(equals - text);
+    if (length >= size) return dt_fail(err, DT_ERR_INPUT, "demtrace: --set: path too long in \"%s\"", text);
+    memcpy(path, text, length);
+    path[length] = '\0';
+    out->path = path;
+    out->value = equals + 1;
+    return 0;
+}

@@ -8,7 +8,10 @@
 
 #include <stdbool.h>
 
+#include <stddef.h>
+
 #include "demtrace/errors.h"
+#include "demtrace/scene.h"
 
 typedef enum dt_arg_kind {
     DT_ARG_FLAG,     /* bool, no value */
@@ -36,5 +39,9 @@ typedef struct dt_arg_list {
 int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *table, int table_count,
                   const char **positional, int max_positional, int *positional_count, bool *help,
                   dt_error *err);
+
+/* "PATH=VALUE" of a --set into an override; `path` (of `size` bytes) holds
+** the path's copy. */
+int dt_parse_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err);
 
 #endif

@@ -4,6 +4,7 @@
 */
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/summary.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/scene.h"
@@ -54,21 +55,6 @@ typedef struct run_args {
     bool quiet;
 } run_args;
 
-/* "PATH=VALUE" into an override. */
-static int split_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err)
-{
-    const char *equals = strchr(text, '=');
-    if (!equals || equals == text)
-        return dt_fail(err, DT_ERR_INPUT, "demtrace run: --set: expected PATH=VALUE, got \"%s\"", text);
-    size_t length = (size_t)(equals - text);
-    if (length >= size) return dt_fail(err, DT_ERR_INPUT, "demtrace run: --set: path too long in \"%s\"", text);
-    memcpy(path, text, length);
-    path[length] = '\0';
-    out->path = path;
-    out->value = equals + 1;
-    return 0;
-}
-
 /* CSV path for a case when several cases run: "a.csv" -> "a-CASE.csv". */
 static void case_path(const char *base, const char *case_name, bool several, char *out, size_t size)
 {
@@ -80,23 +66,6 @@ static void case_path(const char *base, const char *case_name, bool several, cha
     const char *slash = strrchr(base, '/');
     if (!dot || (slash && dot < slash)) dot = base + strlen(base);
     snprintf(out, size, "%.*s-%s%s", (int)(dot - base), base, case_name, dot);
-}
-
-/* The run's final KPIs and events on stdout, as a short table. */
-static int print_final_kpi(void *self, const dt_world *world, const char *name, double value, const char *details,
-                           dt_error *err)
-{
-    (void)self, (void)world, (void)details, (void)err;
-    printf("  %-44s %.6g\n", name, value);
-    return 0;
-}
-
-static int print_event(void *self, const dt_world *world, const char *kind, const char *message, dt_error *err)
-{
-    (void)self, (void)err;
-    fprintf(stderr, "demtrace run: step %llu: %s: %s\n", (unsigned long long)dt_world_step_index(world), kind,
-            message);
-    return 0;
 }
 
 /* The trace of this case: a new file for the first run, the same file (a
@@ -130,7 +99,7 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
         return -1;
     }
     dt_output_fan fan = {.count = 0};
-    dt_output summary = {.final_kpi = print_final_kpi, .event = print_event};
+    dt_output summary = dt_summary_output();
     if (!args->quiet) fan.outputs[fan.count++] = &summary;
     dt_output csv_out, trace_out;
     dt_csv_output *csv = NULL;
@@ -213,7 +182,7 @@ int dt_cmd_run(int argc, char **argv)
     dt_override overrides[DT_ARG_LIST_MAX];
     char paths[DT_ARG_LIST_MAX][256];
     for (int k = 0; k < args.sets.count; k++)
-        if (split_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
+        if (dt_parse_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
             return dt_cli_report("run", &err);
 
     if (args.trace && args.no_trace) {

@@ -12,6 +12,9 @@ static const dt_command commands[] = {
     {"resume", "continue a killed run from its last snapshot", dt_cmd_resume_usage, dt_cmd_resume},
     {"info", "what a trace holds", dt_cmd_info_usage, dt_cmd_info},
     {"export", "a step's state as CSV", dt_cmd_export_usage, dt_cmd_export},
+    {"kpi", "the draw-down's measurements of a trace step or a positions file", dt_cmd_kpi_usage, dt_cmd_kpi},
+    {"positions", "a scene's initial positions as a file another code can read", dt_cmd_positions_usage,
+     dt_cmd_positions},
 };
 
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))

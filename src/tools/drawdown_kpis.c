@@ -106,13 +106,21 @@ static int emit(dt_output *out, const dt_world *world, const char *name, double 
 
 int dt_drawdown_report(const dt_world *world, unsigned what, dt_output *out, dt_error *err)
 {
-    dt_drawdown_regions regions = dt_drawdown_regions_of(&world->scene->drawdown);
     dt_state_view view = dt_world_state_view(world);
+    return dt_drawdown_report_state(&world->scene->drawdown, &view, world, (int64_t)world->step,
+                                    (double)world->step * world->dt, what,
+                                    what & DT_KPI_BULK ? "before_opening" : "end", out, err);
+}
+
+int dt_drawdown_report_state(const dt_drawdown_def *def, const dt_state_view *view, const dt_world *world,
+                             int64_t step, double time, unsigned what, const char *when, dt_output *out,
+                             dt_error *err)
+{
+    dt_drawdown_regions regions = dt_drawdown_regions_of(def);
     dt_drawdown_kpis k;
-    int rc = dt_measure_drawdown(&view, &regions, what, &k, err);
-    const char *when = what & DT_KPI_BULK ? "before_opening" : "end";
+    int rc = dt_measure_drawdown(view, &regions, what, &k, err);
     char name[96];
-    json_t *where = json_pack("{s:I, s:f}", "step", (json_int_t)world->step, "time", (double)world->step * world->dt);
+    json_t *where = json_pack("{s:I, s:f}", "step", (json_int_t)step, "time", time);
     if (rc == 0 && (what & DT_KPI_MASS_LOWER)) {
         snprintf(name, sizeof name, "mass_lower_compartment.%s", when);
         rc = emit(out, world, name, k.mass_lower, where, err);
@@ -123,10 +131,13 @@ int dt_drawdown_report(const dt_world *world, unsigned what, dt_output *out, dt_
                                  g->box.min[1], g->box.min[2], "max", g->box.max[0], g->box.max[1],
                                  g->box.max[2], "counts", g->counts[0], g->counts[1], g->counts[2],
                                  "volume_counting", "partial sphere volume per bin", "at", json_incref(where));
-        rc = emit(out, world, "voidage.before_opening", k.bulk.mean_voidage, bins, err);
-        if (rc == 0) rc = emit(out, world, "kinetic_energy_density.before_opening", k.bulk.mean_kinetic_energy_density,
-                               bins, err);
-        if (rc == 0) rc = emit(out, world, "bulk_density.before_opening", k.bulk.mean_bulk_density, bins, err);
+        const char *names[3] = {"voidage", "kinetic_energy_density", "bulk_density"};
+        const double values[3] = {k.bulk.mean_voidage, k.bulk.mean_kinetic_energy_density,
+                                  k.bulk.mean_bulk_density};
+        for (int q = 0; q < 3 && rc == 0; q++) {
+            snprintf(name, sizeof name, "%s.%s", names[q], when);
+            rc = emit(out, world, name, values[q], bins, err);
+        }
         json_decref(bins);
     }
     const dt_repose_result *angles[2] = {&k.top, &k.bottom};

@@ -21,4 +21,11 @@ uint64_t dt_drawdown_settled_step(const dt_world *world);
 /* Measure `what` (DT_KPI_* flags) and hand each KPI to the output. */
 int dt_drawdown_report(const dt_world *world, unsigned what, dt_output *out, dt_error *err);
 
+/* The same for any state (positions imported from another code); `world` is
+** only handed to the output's callbacks and may be NULL; step is -1 when the
+** state has none. KPIs are named "<kpi>.<when>" ("voidage.before_opening"). */
+int dt_drawdown_report_state(const dt_drawdown_def *def, const dt_state_view *view, const dt_world *world,
+                             int64_t step, double time, unsigned what, const char *when, dt_output *out,
+                             dt_error *err);
+
 #endif

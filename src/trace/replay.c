@@ -172,7 +172,10 @@ dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const d
     dt_world *world = r.world;
     r.world = NULL;
     if (r.own_scene) {
-        *loaded = r.scene;  /* the world points at it: it moves to the caller */
+        /* the scene moves to the caller; its arrays stay where they are, so
+        ** only the world's pointer to the struct itself must follow */
+        *loaded = r.scene;
+        world->scene = loaded;
         r.own_scene = false;
     }
     dt_rebuilt_free(&r);

@@ -72,11 +72,11 @@ def test_bad_cli_arguments(tmp):
     expect(tmp, ["run", name, "--threads", "x"], 'demtrace run: --threads: expected a whole number >= 1, got "x"')
     expect(tmp, ["run", name, "--threads", "0"], 'demtrace run: --threads: expected a whole number >= 1, got "0"')
     expect(tmp, ["run", name, "--colour"], 'demtrace run: unknown option "--colour"; see demtrace run --help')
-    expect(tmp, ["run", name, "--set", "novalue"], 'demtrace run: --set: expected PATH=VALUE, got "novalue"')
+    expect(tmp, ["run", name, "--set", "novalue"], 'demtrace: --set: expected PATH=VALUE, got "novalue"')
     expect(tmp, ["run", name, "--case", "nope"],
            'c.json: cases: unknown case "nope"; defined: mu_r0, mu_r0.1, mu_r0.2')
     expect(tmp, ["run", "missing.json"], "missing.json: cannot open: No such file or directory")
-    expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info export '
+    expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info export kpi positions '
            '(demtrace --help lists them)')
 
 

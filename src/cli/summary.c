@@ -1,0 +1,28 @@
+/* The stdout summary output (see summary.h). */
+#include "cli/summary.h"
+
+#include <stdio.h>
+
+static int print_final_kpi(void *self, const dt_world *world, const char *name, double value,
+                           const char *details, dt_error *err)
+{
+    (void)self, (void)world, (void)details, (void)err;
+    printf("  %-44s %.6g\n", name, value);
+    return 0;
+}
+
+static int print_event(void *self, const dt_world *world, const char *kind, const char *message, dt_error *err)
+{
+    (void)self, (void)err;
+    if (world)
+        fprintf(stderr, "demtrace: step %llu: %s: %s\n", (unsigned long long)dt_world_step_index(world), kind,
+                message);
+    else
+        fprintf(stderr, "demtrace: %s: %s\n", kind, message);
+    return 0;
+}
+
+dt_output dt_summary_output(void)
+{
+    return (dt_output){.final_kpi = print_final_kpi, .event = print_event};
+}

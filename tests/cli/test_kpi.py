@@ -1,0 +1,64 @@
+"""Identical post-processing: `demtrace kpi` measures a trace's step and a
+positions file with the same procedures the run used, and a positions file
+written by `demtrace positions` starts a run from exactly the same state."""
+import json
+import os
+import sqlite3
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import main, report, run, scene  # noqa: E402
+
+
+def table(stdout):
+    values = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and "." in parts[0]:
+            values[parts[0]] = float(parts[1])
+    return values
+
+
+def test_kpi_of_a_trace_step_equals_the_run(tmp):
+    _, out, _ = run("run", scene("D-drawdown-reduced.json"), "--set", "duration=0.52", "--trace", "r.db",
+                    "--snapshot-every", "5000", cwd=tmp)
+    during = table(out)
+    _, out, _ = run("kpi", "r.db", "--step", "25000", cwd=tmp)
+    after = table(out)
+    for name in ("voidage", "kinetic_energy_density", "bulk_density", "mass_lower_compartment"):
+        report(f"{name}: run {during[name + '.before_opening']!r}, kpi {after[name + '.state']!r}")
+        assert during[name + ".before_opening"] == after[name + ".state"]
+
+
+def last_hash(db):
+    with sqlite3.connect(db) as c:
+        return c.execute("SELECT step, state_hash FROM steps ORDER BY step DESC LIMIT 1").fetchone()
+
+
+def test_positions_file_starts_the_same_run(tmp):
+    src = scene("D-drawdown-reduced.json")
+    run("positions", src, "--output", "start.csv", cwd=tmp)
+    with open(os.path.join(tmp, "start.csv")) as f:
+        assert f.readline().strip() == "# demtrace positions v1"
+    s = json.load(open(src))
+    s["particles"] = {"file": "start.csv", "material": "pellet"}
+    json.dump(s, open(os.path.join(tmp, "from-file.json"), "w"))
+    run("run", src, "--steps", "300", "--trace", "generated.db", "--quiet", cwd=tmp)
+    run("run", "from-file.json", "--steps", "300", "--trace", "imported.db", "--quiet", cwd=tmp)
+    a, b = last_hash(os.path.join(tmp, "generated.db")), last_hash(os.path.join(tmp, "imported.db"))
+    report(f"step {a[0]}: generated {a[1] & (2**64 - 1):016x}, imported {b[1] & (2**64 - 1):016x}")
+    assert a == b
+    _, out, _ = run("kpi", "--positions", "start.csv", "--scene", src, cwd=tmp)
+    assert "voidage.state" in out
+
+
+def test_kpi_bad_input(tmp):
+    code, _, err = run("kpi", "--positions", "missing.csv", "--scene", scene("D-drawdown-reduced.json"),
+                       cwd=tmp, check=False)
+    assert code == 2 and err.strip().startswith("missing.csv"), err
+    code, _, err = run("kpi", "x.db", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == "demtrace kpi: --step: expected the step to measure; see demtrace kpi --help"
+
+
+if __name__ == "__main__":
+    sys.exit(main(dict(globals())))
