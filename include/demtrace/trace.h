@@ -202,4 +202,10 @@ typedef struct dt_resume_options {
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
                     uint64_t *resumed_from, dt_error *err);
 
+/* ---- reports ------------------------------------------------------------ */
+
+/* Store a study's report (kind: "audit", ...) in the trace's reports table,
+** created when the first report is stored. */
+int dt_trace_store_report(const char *path, const char *kind, const char *text, dt_error *err);
+
 #endif

@@ -9,6 +9,7 @@
 #include "demtrace/trace.h"
 #include "demtrace/scene.h"
 #include "demtrace/world.h"
+#include "tools/progress.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -127,13 +128,18 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
         dt_output out = dt_output_fan_make(&fan);
         dt_run_identity id = {.scene = &scene, .options = options, .command_line = command_line};
         dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
+        double started = dt_monotonic_seconds();
         rc = dt_run_world(world, &id, &out, &control, err);
+        double seconds = dt_monotonic_seconds() - started;
+        double particle_steps = (double)dt_world_step_index(world) * dt_world_particle_count(world);
         if (rc == 0 && !args->quiet)
-            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %d thread%s\n", scene.name,
-                   scene.case_name[0] ? " / " : "", scene.case_name,
+            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %d thread%s%s; "
+                   "%.3f s wall, %.4g particle-steps/s, %.3g min per simulated second\n",
+                   scene.name, scene.case_name[0] ? " / " : "", scene.case_name,
                    (unsigned long long)dt_world_step_index(world), dt_world_time(world),
                    dt_integrator_name(scene.integrator), dt_convention_name(scene.convention), args->threads,
-                   args->threads == 1 ? "" : "s");
+                   args->threads == 1 ? "" : "s", args->nondeterministic ? ", non-deterministic" : "",
+                   seconds, particle_steps / seconds, seconds / 60.0 / dt_world_time(world));
     }
     dt_csv_output_close(csv);
     dt_trace_output_close(trace);

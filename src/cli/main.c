@@ -13,6 +13,8 @@ static const dt_command commands[] = {
     {"info", "what a trace holds", dt_cmd_info_usage, dt_cmd_info},
     {"export", "a step's state as CSV", dt_cmd_export_usage, dt_cmd_export},
     {"kpi", "the draw-down's measurements of a trace step or a positions file", dt_cmd_kpi_usage, dt_cmd_kpi},
+    {"audit", "a scene at several thread counts, both modes: hash agreement, KPI spread, cost",
+     dt_cmd_audit_usage, dt_cmd_audit},
     {"positions", "a scene's initial positions as a file another code can read", dt_cmd_positions_usage,
      dt_cmd_positions},
 };

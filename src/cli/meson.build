@@ -1,3 +1,3 @@
 demtrace_exe = executable('demtrace',
-  files('main.c', 'args.c', 'cmd_run.c', 'cmd_trace.c', 'cmd_kpi.c', 'summary.c', 'cmd_positions.c'),
+  files('main.c', 'args.c', 'cmd_run.c', 'cmd_trace.c', 'cmd_kpi.c', 'summary.c', 'cmd_positions.c', 'cmd_audit.c'),
   dependencies : demtrace_dep, install : true)

@@ -25,7 +25,7 @@ struct dt_pool {
     pthread_t *threads;
     pthread_mutex_t mutex;
     pthread_cond_t wake;
-    pthread_cond_t done;      /* the last helper finished (when not spinning) */
+    pthread_cond_t done;      /* the last helper finished */
     dt_pool_task task;
     void *context;
     atomic_uint generation;   /* incremented for each posted task */
@@ -68,7 +68,9 @@ static void *worker_main(void *arg)
         seen = generation;
         if (atomic_load(&pool->stopping)) return NULL;
         pool->task(pool->context, start.index, pool->workers);
-        if (atomic_fetch_sub_explicit(&pool->remaining, 1, memory_order_acq_rel) == 1 && pool->spin == 0) {
+        if (atomic_fetch_sub_explicit(&pool->remaining, 1, memory_order_acq_rel) == 1) {
+            /* the caller may be asleep on `done`; signalling under the
+            ** mutex cannot be lost between its check and its wait */
             pthread_mutex_lock(&pool->mutex);
             pthread_cond_signal(&pool->done);
             pthread_mutex_unlock(&pool->mutex);
@@ -134,12 +136,14 @@ void dt_pool_run(dt_pool *pool, dt_pool_task task, void *context)
     pthread_cond_broadcast(&pool->wake);
     pthread_mutex_unlock(&pool->mutex);
     task(context, 0, pool->workers);
-    if (pool->spin) {
-        while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0) cpu_relax();
-        return;
+    /* Spin briefly (the others are usually about to finish), then sleep
+    ** until the last helper signals: a waiter must never keep the core that
+    ** a descheduled worker needs, whether there are more workers than cores
+    ** or other processes on the machine. */
+    for (int spins = 0; spins < pool->spin; spins++) {
+        if (atomic_load_explicit(&pool->remaining, memory_order_acquire) == 0) return;
+        cpu_relax();
     }
-    /* More workers than cores: sleep until the last helper signals, so that
-    ** waiting never takes a core from a worker that still runs. */
     pthread_mutex_lock(&pool->mutex);
     while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0)
         pthread_cond_wait(&pool->done, &pool->mutex);

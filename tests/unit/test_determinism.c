@@ -99,10 +99,11 @@ static void bed_eepa_hashes_equal_across_threads(void)
     dt_scene_free(&scene);
 }
 
-/* The atomic accumulation adds in schedule order: on a bed with many
-** contacts per particle, two threads part from one thread within a few
-** hundred steps (and one thread differs from the deterministic gather's
-** order from the first contact on). */
+/* The atomic accumulation adds in schedule order. With one thread that
+** order happens to be the canonical one (pairs sorted by (i, j), then the
+** walls); with two, a particle whose contacts fall in both workers' ranges
+** gets the second worker's early pairs before the first worker's late ones,
+** so the bits part as soon as such a particle has contacts. */
 static void nondeterministic_mode_differs(void)
 {
     dt_scene scene;

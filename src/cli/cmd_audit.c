@@ -1,0 +1,118 @@
+/*
+** demtrace audit: run a scene at several thread counts and repetitions in
+** both modes, into one trace, and report hash agreement, KPI spread and the
+** cost of determinism (include/demtrace/audit.h).
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/audit.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char dt_cmd_audit_usage[] =
+    "usage: demtrace audit SCENE.json [options]\n"
+    "\n"
+    "Runs the scene at every thread count, repetition and mode into one trace,\n"
+    "then reports: the state hash agreement of every run with the first\n"
+    "deterministic run (first differing step), each KPI's mean, standard\n"
+    "deviation and max - min per mode, and the wall-time cost of determinism.\n"
+    "The report is printed and stored in the trace (table reports).\n"
+    "\n"
+    "options:\n"
+    "  --threads LIST     thread counts, e.g. 1,2,4,8 (default 1,2)\n"
+    "  --repeat K         runs of each combination (default 1)\n"
+    "  --modes LIST       det, nondet or det,nondet (default det,nondet)\n"
+    "  --trace FILE       the study's trace (default SCENE-NAME-audit.db)\n"
+    "  --force            replace an existing trace\n"
+    "  --case NAME        the scene's case (default: its first)\n"
+    "  --set PATH=VALUE   override a scene value (repeatable)\n"
+    "  --steps N          stop each run after N steps\n"
+    "  --hash-stride N    record the state hash every N steps (default 1)\n"
+    "\n"
+    "example:\n"
+    "  demtrace audit scenes/D-drawdown-reduced.json --threads 1,2,4 --repeat 2 --trace audit.db\n";
+
+static int parse_threads(const char *text, dt_audit_options *o, dt_error *err)
+{
+    o->thread_count = 0;
+    const char *p = text;
+    while (*p) {
+        char *end;
+        long v = strtol(p, &end, 10);
+        if (end == p || v < 1 || v > 1024 || (*end && *end != ',') || o->thread_count == DT_AUDIT_MAX_THREADS)
+            return dt_fail(err, DT_ERR_INPUT,
+                           "demtrace audit: --threads: expected up to %d whole numbers >= 1 separated by commas, "
+                           "got \"%s\"", DT_AUDIT_MAX_THREADS, text);
+        o->threads[o->thread_count++] = (int)v;
+        p = *end ? end + 1 : end;
+    }
+    return o->thread_count ? 0 : dt_fail(err, DT_ERR_INPUT, "demtrace audit: --threads: expected a list, got \"\"");
+}
+
+static int parse_modes(const char *text, dt_audit_options *o, dt_error *err)
+{
+    o->deterministic = o->nondeterministic = false;
+    char copy[64];
+    snprintf(copy, sizeof copy, "%s", text);
+    for (char *word = strtok(copy, ","); word; word = strtok(NULL, ",")) {
+        if (strcmp(word, "det") == 0) o->deterministic = true;
+        else if (strcmp(word, "nondet") == 0) o->nondeterministic = true;
+        else return dt_fail(err, DT_ERR_INPUT, "demtrace audit: --modes: expected det, nondet or det,nondet, got \"%s\"",
+                            text);
+    }
+    return o->deterministic || o->nondeterministic ? 0
+           : dt_fail(err, DT_ERR_INPUT, "demtrace audit: --modes: expected det, nondet or det,nondet, got \"%s\"", text);
+}
+
+int dt_cmd_audit(int argc, char **argv)
+{
+    const char *threads = "1,2", *modes = "det,nondet", *trace = NULL, *case_name = NULL;
+    int repeat = 1, steps = 0, stride = 0;
+    bool force = false;
+    dt_arg_list sets = {.count = 0};
+    const dt_arg table[] = {
+        {"--threads", DT_ARG_STRING, &threads, 0}, {"--repeat", DT_ARG_COUNT, &repeat, 1},
+        {"--modes", DT_ARG_STRING, &modes, 0},     {"--trace", DT_ARG_STRING, &trace, 0},
+        {"--force", DT_ARG_FLAG, &force, 0},       {"--case", DT_ARG_STRING, &case_name, 0},
+        {"--set", DT_ARG_LIST, &sets, 0},          {"--steps", DT_ARG_COUNT, &steps, 1},
+        {"--hash-stride", DT_ARG_COUNT, &stride, 1},
+    };
+    const char *positional[1];
+    int positional_count;
+    bool help;
+    dt_error err = {0};
+    if (dt_args_parse("audit", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 1,
+                      &positional_count, &help, &err))
+        return dt_cli_report("audit", &err);
+    if (help) {
+        fputs(dt_cmd_audit_usage, stdout);
+        return 0;
+    }
+    if (positional_count != 1) {
+        fputs("demtrace audit: expected a scene file; see demtrace audit --help\n", stderr);
+        return 2;
+    }
+    dt_audit_options o = {.scene_path = positional[0], .case_name = case_name, .repeat = repeat,
+                          .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride};
+    if (parse_threads(threads, &o, &err) || parse_modes(modes, &o, &err)) return dt_cli_report("audit", &err);
+    dt_override overrides[DT_ARG_LIST_MAX];
+    char paths[DT_ARG_LIST_MAX][256];
+    for (int k = 0; k < sets.count; k++)
+        if (dt_parse_override(sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
+            return dt_cli_report("audit", &err);
+    o.overrides = overrides;
+    o.override_count = sets.count;
+    char default_trace[512];
+    if (!trace) {
+        const char *base = strrchr(positional[0], '/');
+        base = base ? base + 1 : positional[0];
+        const char *dot = strrchr(base, '.');
+        snprintf(default_trace, sizeof default_trace, "%.*s-audit.db", (int)(dot ? dot - base : (long)strlen(base)),
+                 base);
+        trace = default_trace;
+    }
+    o.trace_path = trace;
+    return dt_audit(&o, stdout, &err) ? dt_cli_report("audit", &err) : 0;
+}

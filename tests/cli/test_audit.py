@@ -1,0 +1,55 @@
+"""demtrace audit: every combination of threads and modes into one trace,
+hash agreement, KPI spread, the cost of determinism, and the report stored
+in the trace."""
+import os
+import sqlite3
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import main, report, run, scene  # noqa: E402
+
+# a 2000-particle layer dropped 6 cm onto the floor: many contacts per
+# particle within 2000 steps
+BED = ["--set", "particles.generate.count=2000", "--set", "particles.generate.region.max=[0.5,0.2,0.06]",
+       "--steps", "2000"]
+
+
+def rows(out):
+    table = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 6 and parts[0].isdigit() and parts[1].isdigit() and parts[2] in ("det", "nondet"):
+            table[int(parts[0])] = (int(parts[1]), parts[2], " ".join(parts[5:]))
+    return table
+
+
+def test_audit_detects_the_nondeterministic_mode(tmp):
+    _, out, _ = run("audit", scene("bench-bed.json"), *BED, "--threads", "1,2,3", "--trace", "audit.db", cwd=tmp)
+    for line in out.splitlines()[:10]:
+        report(line)
+    table = rows(out)
+    assert len(table) == 6
+    for run_id, (threads, mode, verdict) in table.items():
+        if mode == "det" or threads == 1:
+            # one thread of the non-deterministic mode adds in the canonical order
+            assert verdict.startswith("all 2001 equal"), (run_id, verdict)
+    differing = [v for (t, m, v) in table.values() if m == "nondet" and t > 1 and v.startswith("differ")]
+    assert differing, "the non-deterministic runs on 2 and 3 threads should part from the deterministic bits"
+    assert "cost of determinism" in out and "kinetic_energy" in out
+    with sqlite3.connect(os.path.join(tmp, "audit.db")) as c:
+        modes = c.execute("SELECT COUNT(*) FROM runs WHERE mode = 'nondet'").fetchone()[0]
+        stored = c.execute("SELECT text FROM reports WHERE kind = 'audit'").fetchone()[0]
+    assert modes == 3, f"{modes} runs recorded as nondeterministic"
+    assert stored == out
+
+
+def test_audit_bad_arguments(tmp):
+    code, _, err = run("audit", scene("bench-bed.json"), "--threads", "1,x", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == ('demtrace audit: --threads: expected up to 16 whole numbers >= 1 '
+                                         'separated by commas, got "1,x"'), err
+    code, _, err = run("audit", scene("bench-bed.json"), "--modes", "fast", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == 'demtrace audit: --modes: expected det, nondet or det,nondet, got "fast"'
+
+
+if __name__ == "__main__":
+    sys.exit(main(dict(globals())))
