@@ -8,6 +8,12 @@
 ** mode the kernels also add their forces straight into the particles'
 ** accumulators with atomics, in whatever order the schedule produces.
 **
+** With one worker the kernels add straight into the particles too, without
+** atomics and without the gather: pairs come sorted by (i, j), so particle
+** k receives m g, then its pairs (i, k) by increasing i, then its pairs
+** (k, j) by increasing j, then its walls - the canonical gather's order,
+** and x + (-y) is exactly x - y. The bits are those of any thread count.
+**
 ** One kernel per (eepa, rolling) combination is instantiated from the
 ** inline contact law with constant flags and chosen once per world.
 */
@@ -23,14 +29,21 @@ typedef struct force_counts {
     uint64_t slides, clamps;
 } force_counts;
 
-static void add_to_particle(dt_particles *p, int k, const double f[3], const double t[3])
+/* Accumulation straight into the particle: atomic when several workers
+** may add to the same particle, plain with one. */
+static inline void add_to_particle(dt_particles *p, int k, const double f[3], const double t[3], bool atomic)
 {
-    dt_atomic_add(&p->fx[k], f[0]);
-    dt_atomic_add(&p->fy[k], f[1]);
-    dt_atomic_add(&p->fz[k], f[2]);
-    dt_atomic_add(&p->tx[k], t[0]);
-    dt_atomic_add(&p->ty[k], t[1]);
-    dt_atomic_add(&p->tz[k], t[2]);
+    if (atomic) {
+        dt_atomic_add(&p->fx[k], f[0]);
+        dt_atomic_add(&p->fy[k], f[1]);
+        dt_atomic_add(&p->fz[k], f[2]);
+        dt_atomic_add(&p->tx[k], t[0]);
+        dt_atomic_add(&p->ty[k], t[1]);
+        dt_atomic_add(&p->tz[k], t[2]);
+        return;
+    }
+    p->fx[k] += f[0]; p->fy[k] += f[1]; p->fz[k] += f[2];
+    p->tx[k] += t[0]; p->ty[k] += t[1]; p->tz[k] += t[2];
 }
 
 static inline void particle_pairs(dt_world *world, int begin, int end,
@@ -39,7 +52,7 @@ static inline void particle_pairs(dt_world *world, int begin, int end,
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp;
-    const bool direct = world->options.nondeterministic;
+    const bool direct = world->accumulate_directly, atomic = world->options.nondeterministic;
     const int materials = world->material_count;
     for (int k = begin; k < end; k++) {
         int i = pp->i[k], j = pp->j[k];
@@ -89,8 +102,8 @@ static inline void particle_pairs(dt_world *world, int begin, int end,
         pp->fn_total[k] = r.fn_total;
         if (direct) {
             double minus_f[3] = {-f[0], -f[1], -f[2]};
-            add_to_particle(p, i, f, ti);
-            add_to_particle(p, j, minus_f, tj);
+            add_to_particle(p, i, f, ti, atomic);
+            add_to_particle(p, j, minus_f, tj, atomic);
         }
     }
 }
@@ -101,7 +114,7 @@ static inline void wall_contacts(dt_world *world, int begin, int end,
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pw = &world->pw;
-    const bool direct = world->options.nondeterministic;
+    const bool direct = world->accumulate_directly, atomic = world->options.nondeterministic;
     const int materials = world->material_count;
     for (int i = begin; i < end; i++) {
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
@@ -151,7 +164,7 @@ static inline void wall_contacts(dt_world *world, int begin, int end,
             pw->overlap[k] = g.overlap;
             pw->fn_elastic[k] = r.fn_elastic;
             pw->fn_total[k] = r.fn_total;
-            if (direct) add_to_particle(p, i, f, ti);
+            if (direct) add_to_particle(p, i, f, ti, atomic);
         }
     }
 }

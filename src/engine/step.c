@@ -30,7 +30,7 @@ static void phase_before(void *context, int worker, int workers)
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
     if (world->integrator->before_forces)
         record_displacement(world, worker, world->integrator->before_forces(world, begin, end));
-    if (world->options.nondeterministic) dt_gravity_only_range(world, begin, end);
+    if (world->accumulate_directly) dt_gravity_only_range(world, begin, end);
 }
 
 static int first_nonfinite(const dt_particles *p, int begin, int end)
@@ -48,7 +48,7 @@ static void phase_after(void *context, int worker, int workers)
     dt_world *world = context;
     int begin, end;
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
-    if (!world->options.nondeterministic) dt_gather_range(world, begin, end);
+    if (!world->accumulate_directly) dt_gather_range(world, begin, end);
     if (world->integrator->after_forces) {
         double max2 = world->integrator->after_forces(world, begin, end);
         if (!world->integrator->forces_after_drift) record_displacement(world, worker, max2);
@@ -94,7 +94,7 @@ int dt_world_step(dt_world *world, dt_error *err)
     uint64_t eval_step = integrator->forces_after_drift ? world->step + 1 : world->step;
     double t_eval = (double)eval_step * world->dt;
     dt_gravity_at(world->scene, t_eval, world->gravity);
-    if (integrator->before_forces || world->options.nondeterministic)
+    if (integrator->before_forces || world->accumulate_directly)
         dt_pool_run(world->pool, phase_before, world);
     if (dt_world_prepare_forces(world, t_eval, err)) return -1;
     dt_forces_evaluate(world);
@@ -130,8 +130,7 @@ static void phase_gather_only(void *context, int worker, int workers)
 
 void dt_world_evaluate_initial_forces(dt_world *world)
 {
-    if (world->options.nondeterministic)
-        dt_pool_run(world->pool, phase_gravity_only, world);
+    if (world->accumulate_directly) dt_pool_run(world->pool, phase_gravity_only, world);
     dt_forces_evaluate(world);
-    if (!world->options.nondeterministic) dt_pool_run(world->pool, phase_gather_only, world);
+    if (!world->accumulate_directly) dt_pool_run(world->pool, phase_gather_only, world);
 }

@@ -205,6 +205,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     if (check_time_step(world, err) || build_params(world, err) ||
         fill_particles(world, err) || fill_walls(world, err))
         goto fail;
+    world->accumulate_directly = world->options.threads == 1 || world->options.nondeterministic;
     world->pool = dt_pool_create(world->options.threads);
     world->worker = calloc((size_t)world->options.threads, sizeof *world->worker);
     if (!world->pool || !world->worker) {

@@ -111,6 +111,8 @@ struct dt_world {
 
     struct dt_pool *pool;
     dt_worker_scratch *worker;  /* [pool size] */
+    bool accumulate_directly;   /* kernels add into the particles (one worker,
+                                ** or the non-deterministic mode): no gather */
     dt_world_stats stats;
 };
 
