@@ -5,6 +5,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/summary.h"
+#include "demtrace/perturb.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/scene.h"
@@ -38,6 +39,8 @@ const char dt_cmd_run_usage[] =
     "                       case name is inserted before the extension)\n"
     "  --steps N            stop after N steps (default: the scene's duration)\n"
     "  --quiet              no progress line\n"
+    "  --perturb S:P:F      debug: flip the last bit of particle P's field F (x y z vx vy\n"
+    "                       vz wx wy wz) after step S, to test bisect (docs/bisect.md)\n"
     "\n"
     "example:\n"
     "  demtrace run scenes/A-normal-collision.json --case hertz-e0.1 --trace a.db --csv a.csv\n";
@@ -54,6 +57,7 @@ typedef struct run_args {
     int hash_stride, snapshot_every;
     int steps;
     bool quiet;
+    const char *perturb;
 } run_args;
 
 /* CSV path for a case when several cases run: "a.csv" -> "a-CASE.csv". */
@@ -126,6 +130,8 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     }
     if (rc == 0) {
         dt_output out = dt_output_fan_make(&fan);
+        dt_perturb_output perturb;
+        dt_perturb_wrap(&perturb, args->perturb, world, &out);
         dt_run_identity id = {.scene = &scene, .options = options, .command_line = command_line};
         dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
         double started = dt_monotonic_seconds();
@@ -165,6 +171,7 @@ int dt_cmd_run(int argc, char **argv)
         {"--snapshot-every", DT_ARG_COUNT, &args.snapshot_every, 1},
         {"--steps", DT_ARG_COUNT, &args.steps, 1},
         {"--quiet", DT_ARG_FLAG, &args.quiet, 0},
+        {"--perturb", DT_ARG_STRING, &args.perturb, 0},
     };
     const char *positional[1];
     int positional_count;
@@ -191,6 +198,9 @@ int dt_cmd_run(int argc, char **argv)
         if (dt_parse_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
             return dt_cli_report("run", &err);
 
+    dt_perturbation perturbation;
+    if (args.perturb && dt_perturbation_parse(args.perturb, "--perturb", &perturbation, &err))
+        return dt_cli_report("run", &err);  /* before any trace is created */
     if (args.trace && args.no_trace) {
         fputs("demtrace run: --trace and --no-trace exclude each other\n", stderr);
         return 2;

@@ -26,6 +26,9 @@ int dt_cmd_audit(int argc, char **argv);
 extern const char dt_cmd_run_usage[], dt_cmd_replay_usage[], dt_cmd_resume_usage[],
     dt_cmd_info_usage[], dt_cmd_export_usage[], dt_cmd_kpi_usage[],
     dt_cmd_positions_usage[], dt_cmd_audit_usage[];
+int dt_cmd_bisect(int argc, char **argv);
+int dt_cmd_diff(int argc, char **argv);
+extern const char dt_cmd_bisect_usage[], dt_cmd_diff_usage[];
 
 /* Print the error as "demtrace CMD: message" and return its exit status. */
 int dt_cli_report(const char *command, const dt_error *err);

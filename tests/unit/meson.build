@@ -22,3 +22,6 @@ endforeach
 # measurements: sphere-box volume, voidage, kinetic energy, angle of repose
 test_kpi = executable('test_kpi', files('test_kpi.c'), dependencies : [demtrace_dep, harness_dep])
 test('kpi', test_kpi, suite : 'unit', env : test_env)
+# bisect and diff: perturbed runs named to the step, particle and field
+test_bisect = executable('test_bisect', files('test_bisect.c'), dependencies : [fixtures_dep])
+test('bisect', test_bisect, suite : 'unit', env : test_env, timeout : 300)

@@ -1,0 +1,164 @@
+#!/bin/bash
+# Regenerate every golden trace in golden/ with the built demtrace, write the
+# tolerances each states (its golden table) and golden/README.md.
+#
+#   bash scripts/regenerate-golden.sh [path/to/demtrace]   (default build/src/cli/demtrace)
+#
+# Run it in the commit that moves the physics bits, on the reference
+# toolchain (Debian 12, gcc 12.2, x86-64, the meson build's flags), and say
+# in the commit message why the bits moved. Each golden's command is recorded
+# in its runs row; tests/cli/test_golden.py re-runs exactly that command.
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+demtrace=${1:-${DEMTRACE:-$root/build/src/cli/demtrace}}
+[ -x "$demtrace" ] || { echo "regenerate-golden: no demtrace at $demtrace; build it first (meson setup build && ninja -C build)" >&2; exit 2; }
+demtrace=$(realpath "$demtrace")
+python=/usr/bin/python3
+cd "$root"   # scene paths in the recorded commands are relative to the tree
+mkdir -p golden
+
+# golden NAME "NOTE" KPI_REL KPI_ABS POSITION_ABS VELOCITY_ABS [KPI=REL ...] -- RUN ARGS...
+golden() {
+    local name=$1 note=$2 kpi_rel=$3 kpi_abs=$4 position=$5 velocity=$6
+    shift 6
+    local overrides=()
+    while [ "$1" != "--" ]; do overrides+=("$1"); shift; done
+    shift
+    echo "golden/$name.db: demtrace run $*" >&2
+    "$demtrace" run "$@" --trace "golden/$name.db" --force --quiet
+    "$python" - "golden/$name.db" "$note" "$kpi_rel" "$kpi_abs" "$position" "$velocity" \
+        "${overrides[@]+"${overrides[@]}"}" <<'EOF'
+import platform, sqlite3, sys
+path, note, kpi_rel, kpi_abs, position, velocity, *overrides = sys.argv[1:]
+os_name = "unknown"
+try:
+    for line in open("/etc/os-release"):
+        if line.startswith("PRETTY_NAME="):
+            os_name = line.split("=", 1)[1].strip().strip('"')
+except OSError:
+    pass
+db = sqlite3.connect(path)
+(compiler, build_type, flags, cpu, command) = db.execute(
+    "SELECT build_compiler, build_type, build_flags, cpu_model, command_line FROM runs ORDER BY id DESC").fetchone()
+db.execute("CREATE TABLE IF NOT EXISTS golden (name TEXT PRIMARY KEY, value REAL, text TEXT)")
+db.execute("DELETE FROM golden")
+rows = [("kpi_rel_tol", float(kpi_rel), None), ("kpi_abs_tol", float(kpi_abs), None),
+        ("position_abs_tol", float(position), None), ("velocity_abs_tol", float(velocity), None),
+        ("toolchain", None, f"{os_name}, {platform.machine()}, {compiler}, {build_type}, flags \"{flags}\", cpu {cpu}"),
+        ("command", None, command), ("note", None, note)]
+for item in overrides:
+    kpi, rel = item.rsplit("=", 1)
+    rows.append((f"kpi_rel_tol:{kpi}", float(rel), None))
+db.executemany("INSERT INTO golden VALUES (?, ?, ?)", rows)
+db.commit()
+db.close()
+EOF
+}
+
+# Tolerances for a run made by another build (another compiler, flags or
+# CPU), chosen from what an FMA build (-Dc_args="-ffp-contract=fast -mfma")
+# shows against these goldens, with a wide margin: scenes A-C move by
+# rounding only (KPIs 3e-14 relative, positions 2e-16 m, velocities 2e-15
+# m/s); the draw-down's particles part within the settling (positions 0.16 m
+# apart at 0.8 s), its bulk density and voidage by 0.5 %, its contact count
+# by 3 %, the residual kinetic energy of the settled bed by a factor 3.
+golden A-normal-collision-hertz-e0.1 "scene A, Hertz-Mindlin e = 0.1: the whole collision and rebound" \
+    1e-9 1e-12 1e-12 1e-9 -- \
+    scenes/A-normal-collision.json --case hertz-e0.1 --set duration=0.1 --hash-stride 1 --snapshot-every 500
+golden A-normal-collision-eepa-F0-1250-e0.1 "scene A, EEPA with pull-off force -1250 N: adhesion branch" \
+    1e-9 1e-12 1e-12 1e-9 -- \
+    scenes/A-normal-collision.json --case eepa-F0-1250-e0.1 --set duration=0.1 --hash-stride 1 --snapshot-every 500
+golden B-shear-collision-mu0.3-e1 "scene B, mu_s 0.3, e = 1: the tangential spring on the Coulomb limit" \
+    1e-9 1e-12 1e-12 1e-9 -- \
+    scenes/B-shear-collision.json --case mu0.3-e1 --set duration=0.1 --hash-stride 1 --snapshot-every 500
+golden C-rolling-slope-mu_r0.1 "scene C, mu_r 0.1: drop, settle, tilt at 0.3 s, 0.02 s of rolling" \
+    1e-9 1e-12 1e-12 1e-9 -- \
+    scenes/C-rolling-slope.json --case mu_r0.1 --set duration=0.32 --set output.kpi_every=50 \
+    --hash-stride 1 --snapshot-every 5000
+golden D-drawdown-reduced "reduced draw-down to 0.8 s: generation, settling, the slides opening; the flow is chaotic, so another build is judged on its bulk KPIs, and the field bounds only say the particles stayed in the box" \
+    0.1 1e-9 0.5 5.0 kinetic_energy_density.before_opening=5 max_overlap_ratio=1 -- \
+    scenes/D-drawdown-reduced.json --set duration=0.8 --hash-stride 10 --snapshot-every 20000
+
+"$python" - "$demtrace" <<'EOF'
+import os, sqlite3, sys
+demtrace = sys.argv[1]
+names = sorted(f for f in os.listdir("golden") if f.endswith(".db"))
+def rows(path, sql):
+    db = sqlite3.connect(path)
+    try:
+        return db.execute(sql).fetchall()
+    finally:
+        db.close()
+lines = []
+toolchain = None
+for name in names:
+    path = os.path.join("golden", name)
+    ((command, steps, stride, snaps, every, last),) = rows(path,
+        "SELECT command_line, (SELECT count(*) FROM steps), hash_stride, (SELECT count(*) FROM snapshots),"
+        " snapshot_every, (SELECT max(step) FROM steps) FROM runs")
+    golden = rows(path, "SELECT name, value, text FROM golden ORDER BY name")
+    tol = {n: v for n, v, _ in golden if v is not None}
+    text = {n: t for n, _, t in golden if t is not None}
+    toolchain, note = text["toolchain"], text["note"]
+    size = os.path.getsize(path)
+    tolerances = ", ".join(f"{k} {v:g}" for k, v in sorted(tol.items()))
+    lines.append(f"### `{name}`\n\n{note}.\n\n    {command}\n\n"
+                 f"{last} steps; {steps} hashes (stride {stride}); {snaps} snapshots (every {every} steps); "
+                 f"{size / 1e6:.2f} MB. Tolerances: {tolerances}.\n")
+total = sum(os.path.getsize(os.path.join("golden", n)) for n in names)
+with open("golden/README.md", "w") as out:
+    out.write(f"""# Golden traces
+
+Small traces of the particle-level scenes and a reduced draw-down, made by the
+reference build. `tests/cli/test_golden.py` re-runs each with exactly its
+recorded command (`runs.command_line`, trace path aside) and `demtrace diff`s
+it against the golden: on the reference toolchain the run must be
+bit-identical; a run made by another build (compiler, flags, version or CPU,
+compared from the runs rows) is judged by the tolerances the golden states in
+its `golden` table (docs/trace-schema.md, "golden"), and diff says so.
+
+Made with: {toolchain}
+(`demtrace info golden/NAME.db` shows the same build fields).
+
+## Regenerating
+
+A change that moves the physics bits regenerates every golden in the same
+commit, and the commit message says why the bits moved:
+
+    bash scripts/regenerate-golden.sh            # uses build/src/cli/demtrace
+    bash scripts/regenerate-golden.sh path/to/demtrace
+
+The script re-runs each command below with `--trace golden/NAME.db --force`,
+writes the tolerances into the golden table and rewrites this file.
+
+## Tolerances
+
+For a run made by another build: a KPI passes when its difference is within
+`kpi_rel_tol` relative (final KPIs: to the golden's value; series: the largest
+difference at a common step over the series' largest |value|) or within
+`kpi_abs_tol`; the fields pass when the max over particles of the position
+difference at the last common snapshot is within `position_abs_tol` (m) and of
+the velocity difference within `velocity_abs_tol` (m/s).
+
+The values come from a second build of the same tree with FMA contraction
+(`meson setup B -Dc_args="-ffp-contract=fast -mfma"`), diffed against these
+goldens. Scenes A-C are smooth: that build differs from the first few steps
+on (scene A at step 3, C at step 4, B at step 590 when the spring reaches the
+Coulomb limit), but only by rounding: KPIs by at most 3e-14 relative,
+positions by 2e-16 m, velocities by 2e-15 m/s; the tolerances (1e-9 relative,
+1e-12 m, 1e-9 m/s) leave a wide margin and still catch any change of the
+physics. The draw-down is chaotic: the FMA build's generator already places
+714 particles 1 ULP apart, and by 0.8 s particles are up to 0.16 m apart;
+its bulk density and voidage differ by 0.5 %, the contact-count series by
+3 %, the largest overlap by 32 %, the residual kinetic energy of the settled
+bed by a factor 3. So another build is judged on its bulk KPIs (10 %, with
+the two noisy ones loose), and its field bounds only say that no particle
+left the box.
+
+## The traces ({total / 1e6:.1f} MB in all)
+
+""")
+    out.write("\n".join(lines))
+EOF
+echo "golden/: $(ls golden/*.db | wc -l) traces, $(du -ch golden/*.db | tail -1 | cut -f1)" >&2

@@ -1,0 +1,53 @@
+/*
+** demtrace diff: a run against a golden trace. Parses the options and
+** prints the library's report (include/demtrace/diff.h).
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/diff.h"
+
+#include <stdio.h>
+
+const char dt_cmd_diff_usage[] =
+    "usage: demtrace diff RUN.db GOLDEN.db [--run N] [--golden-run N]\n"
+    "\n"
+    "Compares a run against a golden trace: bit-identical or not (every common\n"
+    "step hash equal, the same steps recorded); if not, the first differing step\n"
+    "and its fields (as demtrace bisect), the differences of every final KPI and\n"
+    "KPI series, and the field error norms at the last common snapshot. A run made\n"
+    "by the golden's build must be bit-identical; a run made by another build\n"
+    "(compiler, flags, version, CPU) is judged by the tolerances in the golden's\n"
+    "golden table instead, and the report says so.\n"
+    "Exit status 0 pass, 1 fail, 2 bad input.\n"
+    "\n"
+    "options:\n"
+    "  --run N          the run of RUN.db (default: its last)\n"
+    "  --golden-run N   the run of GOLDEN.db (default: its last)\n"
+    "\n"
+    "example:\n"
+    "  demtrace diff c.db golden/C-rolling-slope-mu_r0.1.db\n";
+
+int dt_cmd_diff(int argc, char **argv)
+{
+    int run = 0, golden_run = 0;
+    const dt_arg table[] = {{"--run", DT_ARG_COUNT, &run, 1}, {"--golden-run", DT_ARG_COUNT, &golden_run, 1}};
+    const char *positional[2];
+    int positional_count;
+    bool help;
+    dt_error err = {0};
+    if (dt_args_parse("diff", argc, argv, table, 2, positional, 2, &positional_count, &help, &err))
+        return dt_cli_report("diff", &err);
+    if (help) {
+        fputs(dt_cmd_diff_usage, stdout);
+        return 0;
+    }
+    if (positional_count != 2) {
+        fputs("demtrace diff: expected RUN.db GOLDEN.db; see demtrace diff --help\n", stderr);
+        return 2;
+    }
+    dt_diff_options o = {.run = run, .golden_run = golden_run};
+    static dt_diff_result r;  /* large: off the stack */
+    if (dt_diff_run(positional[0], positional[1], &o, &r, &err)) return dt_cli_report("diff", &err);
+    dt_diff_print(stdout, &r);
+    return r.pass ? 0 : 1;
+}

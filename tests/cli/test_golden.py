@@ -1,0 +1,180 @@
+"""The golden traces (golden/README.md): each is re-run with exactly its
+recorded command (runs.command_line, with the trace written here instead)
+and diffed against it.
+
+The reference toolchain is Debian 12, gcc 12.2, x86-64 with the meson
+build's flags: the golden's runs row records the build identity (version,
+compiler, build type, flags, CPU). When this build has the same identity the
+re-run must be bit-identical. When it differs, diff must say so
+("BUILDS DIFFER") and judge by the golden's tolerances, which the re-run
+must meet.
+
+Also: a deliberate change of the physics (a friction coefficient 0.3 ->
+0.30001 in scene B) makes diff fail with a report that names the scene
+difference, the first differing step and the KPI beyond tolerance; and the
+tolerance verdict itself, by relabelling a copy of a run as another build."""
+import os
+import re
+import shlex
+import shutil
+import sqlite3
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import SOURCE, main, report, run  # noqa: E402
+
+GOLDEN = os.path.join(SOURCE, "golden")
+IDENTITY = "build_version, build_compiler, build_type, build_flags, cpu_model"
+
+
+def query(path, sql, *args):
+    db = sqlite3.connect(path)
+    try:
+        return db.execute(sql, args).fetchone()
+    finally:
+        db.close()
+
+
+def golden_args(golden, trace, *extra):
+    """The golden's recorded command without "demtrace", writing `trace`."""
+    words = shlex.split(query(golden, "SELECT command_line FROM runs")[0])
+    assert words[:2] == ["demtrace", "run"], words
+    args = words[1:]
+    at = args.index("--trace")
+    args[at + 1] = trace
+    return args + list(extra)
+
+
+def rerun(golden, tmp, *extra):
+    trace = os.path.join(tmp, os.path.basename(golden))
+    run(*golden_args(golden, trace, *extra), cwd=SOURCE)
+    return trace
+
+
+def diff(trace, golden):
+    code, out, err = run("diff", trace, golden, check=False)
+    assert code in (0, 1), f"demtrace diff exited {code}: {err.strip()}"
+    return code, out
+
+
+def same_identity(a, b):
+    return query(a, f"SELECT {IDENTITY} FROM runs") == query(b, f"SELECT {IDENTITY} FROM runs")
+
+
+def check_golden(tmp, name):
+    golden = os.path.join(GOLDEN, name)
+    trace = rerun(golden, tmp)
+    code, out = diff(trace, golden)
+    verdict = out.strip().splitlines()[-1]
+    if same_identity(trace, golden):
+        assert code == 0, out
+        assert "IDENTICAL: every common recorded step has the same state hash" in out, out
+        assert verdict == "PASS: bit-identical to the golden", out
+        report(f"{name}: bit-identical on the reference toolchain "
+               f"({query(golden, 'SELECT build_compiler FROM runs')[0]})")
+    else:
+        assert "BUILDS DIFFER: the golden's bits are not expected here; judged by its tolerances" in out, out
+        assert code == 0 and verdict.startswith("PASS"), out
+        report(f"{name}: another build than the golden's; {verdict}")
+
+
+def golden_names():
+    return sorted(f for f in os.listdir(GOLDEN) if f.endswith(".db"))
+
+
+def make_golden_test(name):
+    return lambda tmp: check_golden(tmp, name)
+
+
+for _name in golden_names():
+    globals()["test_golden_" + re.sub(r"\W", "_", _name[:-3])] = make_golden_test(_name)
+
+
+EXPECTED = ["A-normal-collision-eepa-F0-1250-e0.1.db", "A-normal-collision-hertz-e0.1.db",
+            "B-shear-collision-mu0.3-e1.db", "C-rolling-slope-mu_r0.1.db", "D-drawdown-reduced.db"]
+
+
+def test_every_golden_states_its_toolchain_and_tolerances(tmp):
+    # .gitignore ignores *.db: a golden left out of a commit shows here
+    assert golden_names() == EXPECTED, f"golden/ holds {golden_names()}, expected {EXPECTED}"
+    for name in golden_names():
+        path = os.path.join(GOLDEN, name)
+        rows = dict(sqlite3.connect(path).execute("SELECT name, coalesce(value, text) FROM golden").fetchall())
+        for key in ("kpi_rel_tol", "kpi_abs_tol", "position_abs_tol", "velocity_abs_tol", "toolchain", "command"):
+            assert key in rows, f"{name}: no {key} in its golden table"
+        assert "gcc 12.2" in rows["toolchain"] and "x86_64" in rows["toolchain"], rows["toolchain"]
+        assert query(path, "SELECT status FROM runs")[0] == "completed"
+    report(f"{len(golden_names())} golden traces, "
+           f"{sum(os.path.getsize(os.path.join(GOLDEN, n)) for n in golden_names()) / 1e6:.1f} MB")
+
+
+def first_differing_step(a, b):
+    db = sqlite3.connect(a)
+    try:
+        db.execute("ATTACH DATABASE ? AS b", (b,))
+        return db.execute("SELECT min(x.step) FROM steps x JOIN b.steps y ON x.step = y.step"
+                          " WHERE x.state_hash <> y.state_hash").fetchone()[0]
+    finally:
+        db.close()
+
+
+def test_a_changed_friction_fails_with_a_readable_report(tmp):
+    golden = os.path.join(GOLDEN, "B-shear-collision-mu0.3-e1.db")
+    trace = rerun(golden, tmp, "--set", "interactions[0].friction=0.30001")
+    code, out = diff(trace, golden)
+    assert code == 1, out
+    step = first_differing_step(trace, golden)
+    assert step is not None
+    assert re.search(r"^scenes: differ at character \d+: A .*\"friction\":0\.30001.* \| B .*\"friction\":0\.29999",
+                     out, re.M), out
+    assert f"FIRST DIFFERING STEP: {step} " in out, out
+    assert re.search(r"^  contact\.tangential_spring +series .*BEYOND$", out, re.M), out
+    assert re.search(r"^KPIs: \d+ compared, [1-9]\d* beyond tolerance$", out, re.M), out
+    verdict = out.strip().splitlines()[-1]
+    if same_identity(trace, golden):
+        assert verdict.startswith(f"FAIL: the bits differ on the golden's own build (first at step {step})"), out
+    else:
+        assert verdict.startswith("FAIL by tolerances (the builds differ)"), out
+    report(f"friction 0.30001: first differing step {step}; {verdict[:60]}...")
+    for line in out.splitlines():
+        if line.startswith(("FIRST", "scenes:", "  contact.tangential_spring", "KPIs:")):
+            report("  " + line.strip())
+
+
+def relabel_as_another_build(path):
+    db = sqlite3.connect(path)
+    db.execute("UPDATE runs SET build_compiler = 'clang 99.0'")
+    db.commit()
+    db.close()
+
+
+def test_another_build_is_judged_by_tolerances(tmp):
+    golden = os.path.join(GOLDEN, "A-normal-collision-hertz-e0.1.db")
+    trace = rerun(golden, tmp)
+    relabel_as_another_build(trace)
+    code, out = diff(trace, golden)
+    assert code == 0, out
+    assert "builds: DIFFER" in out and "BUILDS DIFFER" in out, out
+    assert out.strip().endswith("PASS: bit-identical to the golden (even though the builds differ)"), out
+    # a small change of the physics on another build: the tolerances decide
+    moved = os.path.join(tmp, "moved")
+    os.mkdir(moved)
+    trace = rerun(golden, moved, "--set", "interactions[0].restitution=0.1000001")
+    relabel_as_another_build(trace)
+    code, out = diff(trace, golden)
+    verdict = out.strip().splitlines()[-1]
+    assert code == 1 and verdict.startswith("FAIL by tolerances (the builds differ)"), out
+    report(f"relabelled as another build: {verdict}")
+    # the same run within wide tolerances passes by them
+    wide = os.path.join(tmp, "wide.db")
+    shutil.copy(golden, wide)
+    db = sqlite3.connect(wide)
+    db.execute("UPDATE golden SET value = 1e-3 WHERE name IN ('kpi_rel_tol', 'position_abs_tol', 'velocity_abs_tol')")
+    db.commit()
+    db.close()
+    code, out = diff(trace, wide)
+    assert code == 0 and out.strip().endswith("PASS by tolerances (the builds differ; bits differ)"), out
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
