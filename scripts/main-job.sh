@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: install what is needed, build demtrace, and run the pellet
-# draw-down test (scene D, S = 1) writing its trace. Extra arguments go to
+# draw-down test (scene D, S = 1) writing its trace to out/D-drawdown-pellets.db
+# (replaced if it exists). Extra arguments go to
 # `demtrace run` (e.g. --threads 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,4 +9,4 @@ bash scripts/setup.sh
 [ -d build ] || meson setup build >/dev/null
 ninja -C build
 mkdir -p out
-exec ./build/src/cli/demtrace run scenes/D-drawdown-pellets.json "$@"
+exec ./build/src/cli/demtrace run scenes/D-drawdown-pellets.json --trace out/D-drawdown-pellets.db --force "$@"
