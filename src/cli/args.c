@@ -2,6 +2,7 @@
 #include "cli/args.h"
 
 #include <errno.h>
+#include <stdio.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,17 +44,16 @@ static int take_value(const char *command, const dt_arg *arg, const char *value,
     return dt_fail(err, DT_ERR_INTERNAL, "demtrace %s: %s: bad option table", command, arg->name);
 }
 
-int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *table, int table_count,
-                  const char **positional, int max_positional, int *positional_count, bool *help,
+int dt_args_parse(const char *command, const char *usage, int argc, char **argv, const dt_arg *table,
+                  int table_count, const char **positional, int max_positional, int *positional_count,
                   dt_error *err)
 {
     *positional_count = 0;
-    *help = false;
     for (int a = 0; a < argc; a++) {
         const char *word = argv[a];
         if (strcmp(word, "--help") == 0 || strcmp(word, "-h") == 0) {
-            *help = true;
-            return 0;
+            fputs(usage, stdout);
+            return 1;
         }
         if (strncmp(word, "--", 2) != 0 || strcmp(word, "--") == 0) {
             if (*positional_count == max_positional)

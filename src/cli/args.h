@@ -34,11 +34,14 @@ typedef struct dt_arg_list {
 } dt_arg_list;
 
 /* Parse argv against the table; positional arguments go into positional[]
-** (at most max_positional). Returns 0, or -1 with err naming the command.
-** "--help" sets *help. */
-int dt_args_parse(const char *command, int argc, char **argv, const dt_arg *table, int table_count,
-                  const char **positional, int max_positional, int *positional_count, bool *help,
+** (at most max_positional). Returns 0; 1 when "--help" was given (the usage
+** is then printed on stdout); -1 with err naming the command. */
+int dt_args_parse(const char *command, const char *usage, int argc, char **argv, const dt_arg *table,
+                  int table_count, const char **positional, int max_positional, int *positional_count,
                   dt_error *err);
+
+/* A table and its length, for dt_args_parse. */
+#define DT_ARG_TABLE(t) (t), (int)(sizeof(t) / sizeof((t)[0]))
 
 /* "PATH=VALUE" of a --set into an override; `path` (of `size` bytes) holds
 ** the path's copy. */

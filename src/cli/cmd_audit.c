@@ -81,15 +81,10 @@ int dt_cmd_audit(int argc, char **argv)
     };
     const char *positional[1];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("audit", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 1,
-                      &positional_count, &help, &err))
-        return dt_cli_report("audit", &err);
-    if (help) {
-        fputs(dt_cmd_audit_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("audit", dt_cmd_audit_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("audit", &err);
     if (positional_count != 1) {
         fputs("demtrace audit: expected a scene file; see demtrace audit --help\n", stderr);
         return 2;

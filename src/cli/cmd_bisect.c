@@ -63,15 +63,10 @@ int dt_cmd_bisect(int argc, char **argv)
     };
     const char *positional[2];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("bisect", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 2,
-                      &positional_count, &help, &err))
-        return dt_cli_report("bisect", &err);
-    if (help) {
-        fputs(dt_cmd_bisect_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("bisect", dt_cmd_bisect_usage, argc, argv, DT_ARG_TABLE(table), positional, 2,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("bisect", &err);
     if (positional_count != 2) {
         fputs("demtrace bisect: expected two traces A.db B.db; see demtrace bisect --help\n", stderr);
         return 2;

@@ -33,14 +33,10 @@ int dt_cmd_diff(int argc, char **argv)
     const dt_arg table[] = {{"--run", DT_ARG_COUNT, &run, 1}, {"--golden-run", DT_ARG_COUNT, &golden_run, 1}};
     const char *positional[2];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("diff", argc, argv, table, 2, positional, 2, &positional_count, &help, &err))
-        return dt_cli_report("diff", &err);
-    if (help) {
-        fputs(dt_cmd_diff_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("diff", dt_cmd_diff_usage, argc, argv, table, 2, positional, 2,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("diff", &err);
     if (positional_count != 2) {
         fputs("demtrace diff: expected RUN.db GOLDEN.db; see demtrace diff --help\n", stderr);
         return 2;

@@ -149,15 +149,10 @@ int dt_cmd_kpi(int argc, char **argv)
     };
     const char *positional[1];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("kpi", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 1,
-                      &positional_count, &help, &err))
-        return dt_cli_report("kpi", &err);
-    if (help) {
-        fputs(dt_cmd_kpi_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("kpi", dt_cmd_kpi_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("kpi", &err);
     int rc;
     if (positional_count == 1 && !args.positions && !args.scene) {
         if (args.step < 0) {

@@ -32,14 +32,10 @@ int dt_cmd_positions(int argc, char **argv)
     };
     const char *positional[1];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("positions", argc, argv, table, 2, positional, 1, &positional_count, &help, &err))
-        return dt_cli_report("positions", &err);
-    if (help) {
-        fputs(dt_cmd_positions_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("positions", dt_cmd_positions_usage, argc, argv, table, 2, positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("positions", &err);
     if (positional_count != 1 || !output) {
         fputs("demtrace positions: expected a scene file and --output FILE; see demtrace positions --help\n", stderr);
         return 2;

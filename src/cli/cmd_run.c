@@ -175,15 +175,10 @@ int dt_cmd_run(int argc, char **argv)
     };
     const char *positional[1];
     int positional_count;
-    bool help;
     dt_error err = {0};
-    if (dt_args_parse("run", argc, argv, table, (int)(sizeof table / sizeof table[0]), positional, 1,
-                      &positional_count, &help, &err))
-        return dt_cli_report("run", &err);
-    if (help) {
-        fputs(dt_cmd_run_usage, stdout);
-        return 0;
-    }
+    int parsed = dt_args_parse("run", dt_cmd_run_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("run", &err);
     if (positional_count != 1) {
         fputs("demtrace run: expected a scene file; see demtrace run --help\n", stderr);
         return 2;

@@ -56,13 +56,8 @@ static int parse(const char *name, const char *usage, int argc, char **argv, con
 {
     const char *positional[1];
     int positional_count;
-    bool help;
-    if (dt_args_parse(name, argc, argv, table, count, positional, 1, &positional_count, &help, err))
-        return -1;
-    if (help) {
-        fputs(usage, stdout);
-        return 1;
-    }
+    int parsed = dt_args_parse(name, usage, argc, argv, table, count, positional, 1, &positional_count, err);
+    if (parsed != 0) return parsed;
     if (positional_count != 1)
         return dt_fail(err, DT_ERR_INPUT, "demtrace %s: expected a trace file; see demtrace %s --help",
                        name, name);

@@ -46,6 +46,35 @@ static inline void add_to_particle(dt_particles *p, int k, const double f[3], co
     p->tx[k] += t[0]; p->ty[k] += t[1]; p->tz[k] += t[2];
 }
 
+/* The contact law for live contact k of `list`, its results into the
+** contact's slots: the force on i, the torques on i (and on j when the
+** list has them: arm_j is then j's lever arm), the scalars the probes read. */
+__attribute__((always_inline)) static inline void evaluate_contact(
+    dt_world *world, dt_contact_list *list, int k, const dt_pair_params *params,
+    const dt_contact_geometry *g, dt_contact_memory mem, double arm_i, double arm_j,
+    const bool eepa, const bool rolling, force_counts *counts)
+{
+    dt_contact_result r;
+    dt_contact_law(params, &world->rules, g, mem, world->dt, eepa, rolling, &r);
+    counts->slides += (uint64_t)r.slides;
+    counts->clamps += (uint64_t)r.clamped;
+    double n_ft[3];
+    dt_cross3(g->n, r.f_t, n_ft);
+    double *f = &list->force[3 * k], *ti = &list->torque_i[3 * k];
+    for (int c = 0; c < 3; c++) {
+        f[c] = -r.fn_total * g->n[c] + r.f_t[c];
+        ti[c] = arm_i * n_ft[c] + r.moment[c];
+    }
+    if (list->torque_j) {
+        double *tj = &list->torque_j[3 * k];
+        for (int c = 0; c < 3; c++) tj[c] = arm_j * n_ft[c] - r.moment[c];
+    }
+    list->touching[k] = 1;
+    list->overlap[k] = g->overlap;
+    list->fn_elastic[k] = r.fn_elastic;
+    list->fn_total[k] = r.fn_total;
+}
+
 static inline void particle_pairs(dt_world *world, int begin, int end,
                                   const bool eepa, const bool rolling,
                                   force_counts *counts)
@@ -83,27 +112,12 @@ static inline void particle_pairs(dt_world *world, int begin, int end,
         const dt_pair_params *params = &world->params[p->material[i] * materials + p->material[j]];
         dt_contact_memory mem = {&pp->spring[3 * k], rolling ? &pp->rolling[3 * k] : NULL,
                                  eepa ? &pp->eepa[k] : NULL};
-        dt_contact_result r;
-        dt_contact_law(params, &world->rules, &g, mem, world->dt, eepa, rolling, &r);
-        counts->slides += (uint64_t)r.slides;
-        counts->clamps += (uint64_t)r.clamped;
-
-        double n_ft[3];
-        dt_cross3(g.n, r.f_t, n_ft);
-        double *f = &pp->force[3 * k], *ti = &pp->torque_i[3 * k], *tj = &pp->torque_j[3 * k];
-        for (int c = 0; c < 3; c++) {
-            f[c] = -r.fn_total * g.n[c] + r.f_t[c];
-            ti[c] = arm_i * n_ft[c] + r.moment[c];
-            tj[c] = arm_j * n_ft[c] - r.moment[c];
-        }
-        pp->touching[k] = 1;
-        pp->overlap[k] = g.overlap;
-        pp->fn_elastic[k] = r.fn_elastic;
-        pp->fn_total[k] = r.fn_total;
+        evaluate_contact(world, pp, k, params, &g, mem, arm_i, arm_j, eepa, rolling, counts);
+        const double *f = &pp->force[3 * k];
         if (direct) {
             double minus_f[3] = {-f[0], -f[1], -f[2]};
-            add_to_particle(p, i, f, ti, atomic);
-            add_to_particle(p, j, minus_f, tj, atomic);
+            add_to_particle(p, i, f, &pp->torque_i[3 * k], atomic);
+            add_to_particle(p, j, minus_f, &pp->torque_j[3 * k], atomic);
         }
     }
 }
@@ -148,23 +162,8 @@ static inline void wall_contacts(dt_world *world, int begin, int end,
             const dt_pair_params *params = &world->params[p->material[i] * materials + wall_material];
             dt_contact_memory mem = {&pw->spring[3 * k], rolling ? &pw->rolling[3 * k] : NULL,
                                      eepa ? &pw->eepa[k] : NULL};
-            dt_contact_result r;
-            dt_contact_law(params, &world->rules, &g, mem, world->dt, eepa, rolling, &r);
-            counts->slides += (uint64_t)r.slides;
-            counts->clamps += (uint64_t)r.clamped;
-
-            double n_ft[3];
-            dt_cross3(g.n, r.f_t, n_ft);
-            double *f = &pw->force[3 * k], *ti = &pw->torque_i[3 * k];
-            for (int c = 0; c < 3; c++) {
-                f[c] = -r.fn_total * g.n[c] + r.f_t[c];
-                ti[c] = arm * n_ft[c] + r.moment[c];
-            }
-            pw->touching[k] = 1;
-            pw->overlap[k] = g.overlap;
-            pw->fn_elastic[k] = r.fn_elastic;
-            pw->fn_total[k] = r.fn_total;
-            if (direct) add_to_particle(p, i, f, ti, atomic);
+            evaluate_contact(world, pw, k, params, &g, mem, arm, 0.0, eepa, rolling, counts);
+            if (direct) add_to_particle(p, i, &pw->force[3 * k], &pw->torque_i[3 * k], atomic);
         }
     }
 }

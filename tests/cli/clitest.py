@@ -33,6 +33,16 @@ def read_csv(path):
     return {key: [float(r[key]) for r in rows] for key in rows[0]}
 
 
+def summary(stdout):
+    """The "  name value" rows that run and kpi print, as a dict."""
+    values = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and "." in parts[0]:
+            values[parts[0]] = float(parts[1])
+    return values
+
+
 def report(text):
     print("  " + text, flush=True)
 

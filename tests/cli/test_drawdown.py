@@ -11,7 +11,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene  # noqa: E402
+from clitest import main, report, run, scene, summary  # noqa: E402
 
 # name: value printed by `demtrace run` (6 significant digits)
 RECORDED = {
@@ -27,15 +27,6 @@ RECORDED = {
     "angle_of_repose.bottom.right": 38.991,
     "angle_of_repose.bottom.mean": 36.2537,
 }
-
-
-def summary(stdout):
-    values = {}
-    for line in stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and "." in parts[0]:
-            values[parts[0]] = float(parts[1])
-    return values
 
 
 def test_reduced_drawdown_flows_and_keeps_its_kpis(tmp):

@@ -7,24 +7,15 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene  # noqa: E402
-
-
-def table(stdout):
-    values = {}
-    for line in stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and "." in parts[0]:
-            values[parts[0]] = float(parts[1])
-    return values
+from clitest import main, report, run, scene, summary  # noqa: E402
 
 
 def test_kpi_of_a_trace_step_equals_the_run(tmp):
     _, out, _ = run("run", scene("D-drawdown-reduced.json"), "--set", "duration=0.52", "--trace", "r.db",
                     "--snapshot-every", "5000", cwd=tmp)
-    during = table(out)
+    during = summary(out)
     _, out, _ = run("kpi", "r.db", "--step", "25000", cwd=tmp)
-    after = table(out)
+    after = summary(out)
     for name in ("voidage", "kinetic_energy_density", "bulk_density", "mass_lower_compartment"):
         report(f"{name}: run {during[name + '.before_opening']!r}, kpi {after[name + '.state']!r}")
         assert during[name + ".before_opening"] == after[name + ".state"]
