@@ -113,6 +113,9 @@ typedef struct dt_step_hash {
 } dt_step_hash;
 
 const char *dt_hash_group_name(int group);
+/* The groups set in the bit mask as "velocities, contacts" (or "only the
+** step header (counts)" when none is). */
+void dt_hash_group_list(unsigned groups, char *out, size_t size);
 
 /* Recorded hashes with first <= step <= last, by step (malloc'd). */
 int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,

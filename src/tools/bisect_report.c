@@ -29,17 +29,6 @@ void dt_bisect_print_runs(FILE *to, const dt_run_summary *a, const dt_run_summar
     else fprintf(to, "scenes: %s\n", scene_note);
 }
 
-static void group_list(unsigned groups, char *out, size_t size)
-{
-    out[0] = '\0';
-    for (int g = 0; g < DT_HASH_GROUPS; g++) {
-        if (!(groups & (1u << g))) continue;
-        size_t used = strlen(out);
-        snprintf(out + used, size - used, "%s%s", used ? ", " : "", dt_hash_group_name(g));
-    }
-    if (!out[0]) snprintf(out, size, "only the step header (counts)");
-}
-
 static void contact_name(const dt_contact_key *k, char *out, size_t size)
 {
     if (k->wall) snprintf(out, size, "(%d, wall %d)", k->i, k->j);
@@ -134,7 +123,7 @@ void dt_bisect_print(FILE *to, const dt_bisect_result *r)
         return;
     }
     char groups[128];
-    group_list(r->recorded_groups, groups, sizeof groups);
+    dt_hash_group_list(r->recorded_groups, groups, sizeof groups);
     if (r->has_equal)
         fprintf(to, "recorded hashes agree up to step %" PRIu64 " and differ at step %" PRIu64 " (%s)\n",
                 r->last_equal, r->recorded_diff, groups);
@@ -151,7 +140,7 @@ void dt_bisect_print(FILE *to, const dt_bisect_result *r)
                     PRIu64 ": %s\n", bad[k]->path, bad[k]->run, at[k], why_not(bad[k], r->same_build));
     if (r->note[0]) fprintf(to, "note: %s\n", r->note);
     if (r->pinned) {
-        group_list(r->first_groups, groups, sizeof groups);
+        dt_hash_group_list(r->first_groups, groups, sizeof groups);
         fprintf(to, "FIRST DIFFERING STEP: %" PRIu64 " (t = %.9g s); differ: %s\n", r->first_step,
                 (double)r->first_step * r->a.time_step, groups);
     } else {

@@ -63,22 +63,10 @@ static double seconds_since(const struct timespec *t0)
     return (double)(now.tv_sec - t0->tv_sec) + 1e-9 * (double)(now.tv_nsec - t0->tv_nsec);
 }
 
-/* "velocities, contacts" */
-static void group_list(unsigned groups, char *out, size_t size)
-{
-    out[0] = '\0';
-    for (int g = 0; g < DT_HASH_GROUPS; g++) {
-        if (!(groups & (1u << g))) continue;
-        size_t used = strlen(out);
-        snprintf(out + used, size - used, "%s%s", used ? ", " : "", dt_hash_group_name(g));
-    }
-    if (!out[0]) snprintf(out, size, "only the step header");
-}
-
 static int mismatch(const char *path, const rebuilt *r, const dt_replay_report *out, dt_error *err)
 {
     char groups[128];
-    group_list(out->groups_differ, groups, sizeof groups);
+    dt_hash_group_list(out->groups_differ, groups, sizeof groups);
     const char *why = r->info.options.nondeterministic
         ? "; the run was non-deterministic, so its hashes are not expected to repeat"
         : (!out->same_build ? "; the trace was written by another build" : "");

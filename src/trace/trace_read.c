@@ -45,6 +45,17 @@ const char *dt_hash_group_name(int group)
     return group >= 0 && group < DT_HASH_GROUPS ? names[group] : "unknown";
 }
 
+void dt_hash_group_list(unsigned groups, char *out, size_t size)
+{
+    out[0] = '\0';
+    for (int g = 0; g < DT_HASH_GROUPS; g++) {
+        if (!(groups & (1u << g))) continue;
+        size_t used = strlen(out);
+        snprintf(out + used, size - used, "%s%s", used ? ", " : "", dt_hash_group_name(g));
+    }
+    if (!out[0]) snprintf(out, size, "only the step header (counts)");
+}
+
 int dt_store_resolve_run(dt_store *s, int64_t run, int64_t *out, dt_error *err)
 {
     sqlite3_stmt *st;
