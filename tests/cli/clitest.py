@@ -5,6 +5,7 @@ named test_*; the runner prints PASS/FAIL per test and closes with
 The demtrace binary and the source tree come from the environment that
 meson sets (DEMTRACE, DEMTRACE_SOURCE)."""
 import csv
+import sqlite3
 import os
 import subprocess
 import sys
@@ -41,6 +42,17 @@ def summary(stdout):
         if len(parts) == 2 and "." in parts[0]:
             values[parts[0]] = float(parts[1])
     return values
+
+
+def first_differing_recorded_step(a, b):
+    """The first step both traces recorded whose state hashes differ (None: none)."""
+    db = sqlite3.connect(a)
+    try:
+        db.execute("ATTACH DATABASE ? AS b", (b,))
+        return db.execute("SELECT min(x.step) FROM steps x JOIN b.steps y ON x.step = y.step"
+                          " WHERE x.state_hash <> y.state_hash").fetchone()[0]
+    finally:
+        db.close()
 
 
 def report(text):

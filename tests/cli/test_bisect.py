@@ -15,18 +15,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene  # noqa: E402
-
-
-def first_differing_recorded_step(a, b):
-    """The first step both traces recorded whose state hashes differ."""
-    db = sqlite3.connect(a)
-    try:
-        db.execute("ATTACH DATABASE ? AS b", (b,))
-        return db.execute("SELECT min(x.step) FROM steps x JOIN b.steps y ON x.step = y.step"
-                          " WHERE x.state_hash <> y.state_hash").fetchone()[0]
-    finally:
-        db.close()
+from clitest import first_differing_recorded_step, main, report, run, scene  # noqa: E402
 
 
 def bisect(*args):

@@ -21,7 +21,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import SOURCE, main, report, run  # noqa: E402
+from clitest import SOURCE, first_differing_recorded_step, main, report, run  # noqa: E402
 
 GOLDEN = os.path.join(SOURCE, "golden")
 IDENTITY = "build_version, build_compiler, build_type, build_flags, cpu_model"
@@ -108,22 +108,12 @@ def test_every_golden_states_its_toolchain_and_tolerances(tmp):
            f"{sum(os.path.getsize(os.path.join(GOLDEN, n)) for n in golden_names()) / 1e6:.1f} MB")
 
 
-def first_differing_step(a, b):
-    db = sqlite3.connect(a)
-    try:
-        db.execute("ATTACH DATABASE ? AS b", (b,))
-        return db.execute("SELECT min(x.step) FROM steps x JOIN b.steps y ON x.step = y.step"
-                          " WHERE x.state_hash <> y.state_hash").fetchone()[0]
-    finally:
-        db.close()
-
-
 def test_a_changed_friction_fails_with_a_readable_report(tmp):
     golden = os.path.join(GOLDEN, "B-shear-collision-mu0.3-e1.db")
     trace = rerun(golden, tmp, "--set", "interactions[0].friction=0.30001")
     code, out = diff(trace, golden)
     assert code == 1, out
-    step = first_differing_step(trace, golden)
+    step = first_differing_recorded_step(trace, golden)
     assert step is not None
     assert re.search(r"^scenes: differ at character \d+: A .*\"friction\":0\.30001.* \| B .*\"friction\":0\.29999",
                      out, re.M), out
