@@ -118,9 +118,9 @@ static void hertz_elastic_explicit_euler_drift(void)
 
 /* Realized restitution of the damped Hertz contact.
 **
-** Without a clamp on the total normal force (pfc and liggghts conventions)
-** the damping formula 2 sqrt(5/6) beta sqrt(m* k_n) reproduces the input e to
-** within 1 %. The edem convention clamps the total normal force at >= 0:
+** Without a clamp on the total normal force (the liggghts convention) the
+** damping formula 2 sqrt(5/6) beta sqrt(m* k_n) reproduces the input e to
+** within 1 % (pfc's factor 1 instead of sqrt(5/6) damps more). The edem convention clamps the total normal force at >= 0:
 ** late in the rebound the viscous term would pull the spheres together, the
 ** clamp removes that pull, less energy is dissipated and the realized e is
 ** higher than the input, by far at low e. Those measured values (0.1728 for
