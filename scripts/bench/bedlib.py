@@ -58,15 +58,23 @@ def rate_of(stdout):
     return float(RATE.search(stdout).group(1))
 
 
-def measure(label, args, repeat):
-    """Median particle-steps/s of `repeat` runs of `demtrace run args`."""
-    rates = []
+def measure(configs, repeat):
+    """Median particle-steps/s of `repeat` runs of each `demtrace run args`.
+
+    configs: [(label, args)]. The configurations take turns (A B C A B C ...)
+    rather than running back to back: this machine's speed drifts by tens
+    of per cent over minutes, and round-robin spreads the drift over all of
+    them instead of biasing the ratios."""
+    rates = {label: [] for label, _ in configs}
     for _ in range(repeat):
-        rates.append(rate_of(demtrace("run", *args)))
-    median = statistics.median(rates)
-    print(f"  {label:48s} {median:11.4g} particle-steps/s  (runs: {', '.join(f'{r:.4g}' for r in rates)})",
-          flush=True)
-    return median
+        for label, args in configs:
+            rates[label].append(rate_of(demtrace("run", *args)))
+    medians = {}
+    for label, _ in configs:
+        medians[label] = statistics.median(rates[label])
+        print(f"  {label:48s} {medians[label]:11.4g} particle-steps/s  "
+              f"(runs: {', '.join(f'{r:.4g}' for r in rates[label])})", flush=True)
+    return medians
 
 
 def live_contacts_per_particle(db):

@@ -67,12 +67,15 @@ def main():
     open(deck, "w").write(template.replace("@DATA@", "bed.data").replace("@STEPS@", str(STEPS)))
     print(f"demtrace vs LIGGGHTS, settled bed of {atoms} particles, {STEPS} steps, one core, "
           f"median of {REPEAT} ({bedlib.now()})")
-    rates = [liggghts_rate(deck) for _ in range(REPEAT)]
-    lig = statistics.median(rates)
+    label = "demtrace, 1 thread, deterministic, trace on"
+    rates, ours = [], []
+    for _ in range(REPEAT):  # taking turns: the machine's speed drifts
+        rates.append(liggghts_rate(deck))
+        ours.append(bedlib.measure([(label, [scene, "--trace", "vs-liggghts.db", "--force"])], 1)[label])
+    lig, dem = statistics.median(rates), statistics.median(ours)
     print(f"  {'LIGGGHTS 3.8 (Debian), 1 MPI rank':48s} {lig:11.4g} particle-steps/s  "
           f"(runs: {', '.join(f'{r:.4g}' for r in rates)})")
-    dem = bedlib.measure("demtrace, 1 thread, deterministic, trace on",
-                         [scene, "--trace", "vs-liggghts.db", "--force"], REPEAT)
+    print(f"  {label:48s} {dem:11.4g} particle-steps/s  (runs: {', '.join(f'{r:.4g}' for r in ours)})")
     print(f"  ratio demtrace / LIGGGHTS: {dem / lig:.3f}  (target >= 3)")
 
 

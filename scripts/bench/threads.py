@@ -15,12 +15,15 @@ REPEAT = int(os.environ.get("DT_BENCH_REPEAT", "3"))
 def main():
     scene = bedlib.settled_scene(STEPS)
     print(f"threads, settled bed of 14,080 particles, {STEPS} steps, no trace, median of {REPEAT} ({bedlib.now()})")
-    r = {}
+    configs, keys = [], {}
     for threads in (1, 2):
         for mode in ("det", "nondet"):
             extra = ["--nondeterministic"] if mode == "nondet" else []
-            r[threads, mode] = bedlib.measure(f"{threads} thread{'s' if threads > 1 else ''}, {mode}",
-                                              [scene, "--no-trace", "--threads", str(threads), *extra], REPEAT)
+            label = f"{threads} thread{'s' if threads > 1 else ''}, {mode}"
+            configs.append((label, [scene, "--no-trace", "--threads", str(threads), *extra]))
+            keys[threads, mode] = label
+    medians = bedlib.measure(configs, REPEAT)
+    r = {key: medians[label] for key, label in keys.items()}
     print(f"  speed-up 2 vs 1 thread, deterministic:        {r[2, 'det'] / r[1, 'det']:.3f}x  (target >= 1.8)")
     print(f"  speed-up 2 vs 1 thread, non-deterministic:    {r[2, 'nondet'] / r[1, 'nondet']:.3f}x")
     print(f"  determinism cost, 1 thread (nondet/det - 1):  {r[1, 'nondet'] / r[1, 'det'] - 1:+.1%}")

@@ -15,11 +15,15 @@ REPEAT = int(os.environ.get("DT_BENCH_REPEAT", "3"))
 def main():
     scene = bedlib.settled_scene(STEPS)
     print(f"tracing overhead, settled bed of 14,080 particles, {STEPS} steps, median of {REPEAT} ({bedlib.now()})")
-    off = bedlib.measure("no trace", [scene, "--no-trace"], REPEAT)
-    hashes = bedlib.measure("hash every step (snapshots only at start/end)",
-                            [scene, "--trace", "h.db", "--force", "--snapshot-every", str(10 * STEPS)], REPEAT)
-    full = bedlib.measure("hash every step + snapshot every 1000 steps",
-                          [scene, "--trace", "hs.db", "--force", "--snapshot-every", "1000"], REPEAT)
+    r = bedlib.measure([
+        ("no trace", [scene, "--no-trace"]),
+        ("hash every step (snapshots only at start/end)",
+         [scene, "--trace", "h.db", "--force", "--snapshot-every", str(10 * STEPS)]),
+        ("hash every step + snapshot every 1000 steps",
+         [scene, "--trace", "hs.db", "--force", "--snapshot-every", "1000"]),
+    ], REPEAT)
+    off, hashes, full = r["no trace"], r["hash every step (snapshots only at start/end)"], \
+        r["hash every step + snapshot every 1000 steps"]
     size_h = os.path.getsize(os.path.join(bedlib.WORK, "h.db"))
     size_hs = os.path.getsize(os.path.join(bedlib.WORK, "hs.db"))
     print(f"  overhead, hashes every step:                  {off / hashes - 1:+.1%}")

@@ -39,7 +39,6 @@ void dt_rerun_close(dt_rerun *r)
     if (r->own_scene) dt_scene_free(&r->scene);
     dt_trace_run_info_free(&r->info);
     free(r->perturb);
-    dt_bytes_free(&r->scratch);
     memset(r, 0, sizeof *r);
 }
 
@@ -95,7 +94,7 @@ int dt_rerun_seek(dt_rerun *r, uint64_t step, dt_error *err)
 
 int dt_rerun_hash(dt_rerun *r, dt_state_hash *out, dt_error *err)
 {
-    if (dt_state_hash_compute(r->world, &r->scratch, out))
+    if (dt_state_hash_compute(r->world, out))
         return dt_fail(err, DT_ERR_INTERNAL, "%s: run %lld: out of memory hashing step %llu",
                        dt_trace_path(r->trace), (long long)r->info.id,
                        (unsigned long long)r->world->step);

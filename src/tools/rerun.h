@@ -30,7 +30,6 @@ typedef struct dt_rerun {
     dt_world *world;             /* NULL until the first seek */
     dt_perturbation *perturb;
     size_t perturb_count;
-    dt_bytes scratch;            /* contact bytes for hashing */
     uint64_t restored_from;      /* the snapshot the last seek restored */
 } dt_rerun;
 

@@ -94,6 +94,36 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
     return live;
 }
 
+/* The contacts group's hash, streamed through a small buffer: building the
+** group's bytes first would write (and evict from the caches) a megabyte or
+** more per step on a large bed, for bytes that are read once. */
+static uint64_t hash_contacts(const dt_world *world, long *live)
+{
+    enum { BATCH = 16384 };
+    unsigned char batch[BATCH];
+    size_t record = dt_contact_record_size(world), used = 0;
+    XXH3_state_t state;
+    XXH3_64bits_reset(&state);
+    *live = 0;
+    const dt_contact_list *lists[2] = {&world->pp, &world->pw};
+    const uint32_t tags[2] = {0, DT_CONTACT_WALL_FLAG};
+    for (int l = 0; l < 2; l++) {
+        const dt_contact_list *list = lists[l];
+        for (int k = 0; k < list->count; k++) {
+            if (!list->touching[k]) continue;
+            if (used + record > BATCH) {
+                XXH3_64bits_update(&state, batch, used);
+                used = 0;
+            }
+            put_contact(world, list, k, tags[l], batch + used);
+            used += record;
+            (*live)++;
+        }
+    }
+    XXH3_64bits_update(&state, batch, used);
+    return XXH3_64bits_digest(&state);
+}
+
 static uint64_t hash_arrays(const double *const *arrays, int count, size_t n)
 {
     XXH3_state_t state;
@@ -102,7 +132,7 @@ static uint64_t hash_arrays(const double *const *arrays, int count, size_t n)
     return XXH3_64bits_digest(&state);
 }
 
-int dt_state_hash_compute(const dt_world *world, dt_bytes *scratch, dt_state_hash *out)
+int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
 {
     const dt_particles *p = &world->particles;
     size_t n = (size_t)p->count;
@@ -122,9 +152,8 @@ int dt_state_hash_compute(const dt_world *world, dt_bytes *scratch, dt_state_has
     }
     out->group[DT_GROUP_WALLS] = XXH3_64bits_digest(&walls);
 
-    long live = dt_canonical_contacts(world, scratch);
-    if (live < 0) return -1;
-    out->group[DT_GROUP_CONTACTS] = XXH3_64bits(scratch->data, scratch->size);
+    long live;
+    out->group[DT_GROUP_CONTACTS] = hash_contacts(world, &live);
 
     unsigned char header[32];
     uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)n;

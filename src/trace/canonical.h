@@ -69,7 +69,9 @@ size_t dt_contact_record_size(const dt_world *world);
 ** of live contacts, or -1 when out of memory. */
 long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 
-/* Hash the world's current state; `scratch` holds the contacts' bytes. */
-int dt_state_hash_compute(const dt_world *world, dt_bytes *scratch, dt_state_hash *out);
+/* Hash the world's current state. The contacts group is hashed as the
+** XXH3 stream of the same bytes dt_canonical_contacts() writes, without
+** writing them. Returns 0. */
+int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
 
 #endif

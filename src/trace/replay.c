@@ -104,13 +104,12 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
         else
             rc = dt_trace_read_hashes(trace, r.info.id, r.snapshot_step, to, &hashes, &count, err);
     }
-    dt_bytes scratch = {0};
     uint64_t last = count ? hashes[count - 1].step : r.snapshot_step;
     for (size_t k = 0; rc == 0 && k < count;) {
         dt_world *w = r.world;
         if (w->step == hashes[k].step) {
             dt_state_hash h;
-            if (dt_state_hash_compute(w, &scratch, &h)) {
+            if (dt_state_hash_compute(w, &h)) {
                 rc = dt_fail(err, DT_ERR_INTERNAL, "replay: out of memory");
                 break;
             }
@@ -135,7 +134,6 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
     }
     if (r.world) out->last_step = r.world->step;
     out->seconds = seconds_since(&t0);
-    dt_bytes_free(&scratch);
     free(hashes);
     dt_rebuilt_free(&r);
     dt_trace_close(trace);

@@ -49,7 +49,6 @@ struct dt_trace_output {
     bool failed;                 /* an SQLite write failed: stop writing */
     uint32_t steps_in_transaction;
     struct timespec transaction_started;
-    dt_bytes scratch;
     dt_snapshot_buffers snapshot;
     uint64_t snapshot_bytes;     /* compressed bytes written by this process */
 };
@@ -207,7 +206,7 @@ static int begin(void *self, const dt_run_identity *id, const dt_world *world, d
 static int write_hash(dt_trace_output *t, const dt_world *world, dt_error *err)
 {
     dt_state_hash h;
-    if (dt_state_hash_compute(world, &t->scratch, &h))
+    if (dt_state_hash_compute(world, &h))
         return dt_fail(err, DT_ERR_INTERNAL, "hashing step %llu: out of memory",
                        (unsigned long long)world->step);
     int rc = write_row(t, ST_STEP, "recording a step hash", err, "iuduuuuuu", t->run, h.step,
@@ -382,7 +381,6 @@ void dt_trace_output_close(dt_trace_output *t)
     if (t->store.db && !t->failed)
         sqlite3_exec(t->store.db, "PRAGMA journal_mode=DELETE", NULL, NULL, NULL);
     dt_store_close(&t->store);
-    dt_bytes_free(&t->scratch);
     dt_snapshot_buffers_free(&t->snapshot);
     free(t);
 }

@@ -18,14 +18,12 @@ static int run_hashes(const dt_scene *scene, int threads, bool nondeterministic,
     dt_error err;
     dt_world *w = dt_world_create(scene, &options, &err);
     if (!w) { printf("  %s\n", err.message); return -1; }
-    dt_bytes scratch = {0};
     int rc = 0;
     for (int s = 0; s < steps && rc == 0; s++) {
         rc = dt_world_step(w, &err);
-        if (rc == 0) rc = dt_state_hash_compute(w, &scratch, &hashes[s]);
+        if (rc == 0) rc = dt_state_hash_compute(w, &hashes[s]);
     }
     if (rc) printf("  %s\n", err.message);
-    dt_bytes_free(&scratch);
     dt_world_destroy(w);
     return rc;
 }

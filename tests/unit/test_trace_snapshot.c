@@ -23,14 +23,12 @@ static int reference_hashes(const dt_scene *scene, int steps, dt_state_hash *out
     dt_error err;
     dt_world *w = dt_world_create(scene, NULL, &err);
     if (!w) { printf("  %s\n", err.message); return -1; }
-    dt_bytes scratch = {0};
-    int rc = dt_state_hash_compute(w, &scratch, &out[0]);
+    int rc = dt_state_hash_compute(w, &out[0]);
     for (int s = 1; s <= steps && rc == 0; s++) {
         rc = dt_world_step(w, &err);
-        if (rc == 0) rc = dt_state_hash_compute(w, &scratch, &out[s]);
+        if (rc == 0) rc = dt_state_hash_compute(w, &out[s]);
     }
     if (rc) printf("  %s\n", err.message);
-    dt_bytes_free(&scratch);
     dt_world_destroy(w);
     return rc;
 }
@@ -74,7 +72,7 @@ static int restart_at(const dt_scene *scene, int steps, int k, int threads,
     dt_state_hash h;
     for (int s = k; rc == 0 && s <= steps; s++) {
         if (s > k) rc = dt_world_step(w, &err);
-        if (rc == 0) rc = dt_state_hash_compute(w, &scratch, &h);
+        if (rc == 0) rc = dt_state_hash_compute(w, &h);
         if (rc == 0 && h.state != reference[s].state) {
             out->first_difference = s;
             break;
@@ -185,16 +183,14 @@ static size_t packed_of(const dt_bytes *raw, unsigned char **out)
 ** state hash must not move. */
 static int refused(dt_world *w, const dt_bytes *raw, const char *message)
 {
-    dt_bytes scratch = {0};
     dt_state_hash before, after;
-    dt_state_hash_compute(w, &scratch, &before);
+    dt_state_hash_compute(w, &before);
     unsigned char *packed;
     size_t size = packed_of(raw, &packed);
     dt_error err = {0};
     int rc = dt_world_restore_snapshot(w, packed, size, &err);
     free(packed);
-    dt_state_hash_compute(w, &scratch, &after);
-    dt_bytes_free(&scratch);
+    dt_state_hash_compute(w, &after);
     if (rc == 0) { printf("  accepted, expected \"%s\"\n", message); return -1; }
     if (strcmp(err.message, message) != 0) {
         printf("  got      \"%s\"\n  expected \"%s\"\n", err.message, message);

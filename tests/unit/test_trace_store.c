@@ -90,11 +90,9 @@ static void writes_a_run_and_reads_it_back(void)
     CHECK(dt_trace_find_snapshot(trace, 1, 10000, &found, &err) == 1 && found == 650);
     dt_world *w = dt_world_create(&scene, NULL, &err);
     CHECK_MSG(dt_trace_restore(trace, 1, 200, w, &err) == 0, "%s", err.message);
-    dt_bytes scratch = {0};
     dt_state_hash h;
-    dt_state_hash_compute(w, &scratch, &h);
+    dt_state_hash_compute(w, &h);
     CHECK(h.state == expected[200].state);
-    dt_bytes_free(&scratch);
     dt_world_destroy(w);
     void *blob;
     size_t size;

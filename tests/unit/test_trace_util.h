@@ -100,13 +100,11 @@ static inline int plain_hashes(const dt_scene *scene, uint64_t steps, dt_state_h
     dt_error err;
     dt_world *w = dt_world_create(scene, NULL, &err);
     if (!w) return -1;
-    dt_bytes scratch = {0};
-    int rc = dt_state_hash_compute(w, &scratch, &out[0]);
+    int rc = dt_state_hash_compute(w, &out[0]);
     for (uint64_t s = 1; s <= steps && rc == 0; s++) {
         rc = dt_world_step(w, &err);
-        if (rc == 0) rc = dt_state_hash_compute(w, &scratch, &out[s]);
+        if (rc == 0) rc = dt_state_hash_compute(w, &out[s]);
     }
-    dt_bytes_free(&scratch);
     dt_world_destroy(w);
     return rc;
 }
