@@ -104,12 +104,11 @@ static int emit(dt_output *out, const dt_world *world, const char *name, double 
     return rc;
 }
 
-int dt_drawdown_report(const dt_world *world, unsigned what, dt_output *out, dt_error *err)
+int dt_drawdown_report(const dt_world *world, unsigned what, const char *when, dt_output *out, dt_error *err)
 {
     dt_state_view view = dt_world_state_view(world);
     return dt_drawdown_report_state(&world->scene->drawdown, &view, world, (int64_t)world->step,
-                                    (double)world->step * world->dt, what,
-                                    what & DT_KPI_BULK ? "before_opening" : "end", out, err);
+                                    (double)world->step * world->dt, what, when, out, err);
 }
 
 int dt_drawdown_report_state(const dt_drawdown_def *def, const dt_state_view *view, const dt_world *world,

@@ -18,8 +18,9 @@ dt_state_view dt_world_state_view(const dt_world *world);
 /* Step at which the "before opening" KPIs are taken. */
 uint64_t dt_drawdown_settled_step(const dt_world *world);
 
-/* Measure `what` (DT_KPI_* flags) and hand each KPI to the output. */
-int dt_drawdown_report(const dt_world *world, unsigned what, dt_output *out, dt_error *err);
+/* Measure `what` (DT_KPI_* flags) and hand each KPI, named "<kpi>.<when>",
+** to the output. */
+int dt_drawdown_report(const dt_world *world, unsigned what, const char *when, dt_output *out, dt_error *err);
 
 /* The same for any state (positions imported from another code); `world` is
 ** only handed to the output's callbacks and may be NULL; step is -1 when the

@@ -40,18 +40,25 @@ static int time_step_event(dt_output *out, const dt_world *world, dt_error *err)
     return out->event(out->self, world, "time_step_warning", message, err);
 }
 
-/* A measurement that cannot be made (a heap too small in a shortened run)
-** is an event of the run, not its failure. */
-static int drawdown_kpis(dt_world *world, unsigned what, dt_output *out, dt_error *err)
+/* Each KPI group of `what` on its own, named "<kpi>.<when>": a measurement
+** that cannot be made (a heap too small in a shortened run) is an event of
+** the run, not its failure, and does not hide the groups that can be
+** measured. */
+static int drawdown_kpis(dt_world *world, unsigned what, const char *when, dt_output *out, dt_error *err)
 {
     if (!world->scene->drawdown.present) return 0;
-    dt_error why = {0};
-    if (dt_drawdown_report(world, what, out, &why) == 0) return 0;
-    if (why.code != DT_ERR_INPUT) {
-        if (err) *err = why;
-        return -1;
+    const unsigned groups[] = {DT_KPI_MASS_LOWER, DT_KPI_BULK, DT_KPI_REPOSE_TOP, DT_KPI_REPOSE_BOTTOM};
+    for (int g = 0; g < 4; g++) {
+        if (!(what & groups[g])) continue;
+        dt_error why = {0};
+        if (dt_drawdown_report(world, groups[g], when, out, &why) == 0) continue;
+        if (why.code != DT_ERR_INPUT) {
+            if (err) *err = why;
+            return -1;
+        }
+        if (out->event && out->event(out->self, world, "kpi_not_measured", why.message, err)) return -1;
     }
-    return out->event ? out->event(out->self, world, "kpi_not_measured", why.message, err) : 0;
+    return 0;
 }
 
 int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
@@ -75,14 +82,15 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
         if (dt_world_step(world, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
         if (sample(out, &probes, world, err)) { rc = -1; break; }
-        if (world->step == settled && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_BULK, out, err)) {
+        if (world->step == settled &&
+            drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_BULK, "before_opening", out, err)) {
             rc = -1;
             break;
         }
         dt_progress_update(&progress, world->step);
     }
     dt_progress_finish(&progress);
-    if (rc == 0 && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM, out, err))
+    if (rc == 0 && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM, "end", out, err))
         rc = -1;
     if (rc && err && err->code == DT_ERR_NUMERIC && out->event)
         out->event(out->self, world, "blow_up", err->message, NULL);
