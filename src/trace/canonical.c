@@ -74,11 +74,18 @@ static void put_contact(const dt_world *world, const dt_contact_list *list, int 
     if (world->has_eepa) memcpy(out, &list->eepa[k], sizeof(dt_eepa_state));
 }
 
-long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
+/* The contacts group's bytes, in batches of whole records handed to `sink`
+** (16 kB at a time, so that hashing never builds the whole group: on a large
+** bed that would write, and evict from the caches, a megabyte or more per
+** step for bytes read once). Returns the number of live contacts, or -1
+** when the sink fails. */
+typedef int (*contact_sink)(void *context, const unsigned char *bytes, size_t size);
+
+static long stream_contacts(const dt_world *world, contact_sink sink, void *context)
 {
-    size_t record = dt_contact_record_size(world);
-    out->size = 0;
-    if (dt_bytes_reserve(out, record * (size_t)(world->pp.count + world->pw.count) + 1)) return -1;
+    enum { BATCH = 16384 };
+    unsigned char batch[BATCH];
+    size_t record = dt_contact_record_size(world), used = 0;
     long live = 0;
     const dt_contact_list *lists[2] = {&world->pp, &world->pw};
     const uint32_t tags[2] = {0, DT_CONTACT_WALL_FLAG};
@@ -86,41 +93,41 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
         const dt_contact_list *list = lists[l];
         for (int k = 0; k < list->count; k++) {
             if (!list->touching[k]) continue;
-            put_contact(world, list, k, tags[l], out->data + out->size);
-            out->size += record;
-            live++;
-        }
-    }
-    return live;
-}
-
-/* The contacts group's hash, streamed through a small buffer: building the
-** group's bytes first would write (and evict from the caches) a megabyte or
-** more per step on a large bed, for bytes that are read once. */
-static uint64_t hash_contacts(const dt_world *world, long *live)
-{
-    enum { BATCH = 16384 };
-    unsigned char batch[BATCH];
-    size_t record = dt_contact_record_size(world), used = 0;
-    XXH3_state_t state;
-    XXH3_64bits_reset(&state);
-    *live = 0;
-    const dt_contact_list *lists[2] = {&world->pp, &world->pw};
-    const uint32_t tags[2] = {0, DT_CONTACT_WALL_FLAG};
-    for (int l = 0; l < 2; l++) {
-        const dt_contact_list *list = lists[l];
-        for (int k = 0; k < list->count; k++) {
-            if (!list->touching[k]) continue;
             if (used + record > BATCH) {
-                XXH3_64bits_update(&state, batch, used);
+                if (sink(context, batch, used)) return -1;
                 used = 0;
             }
             put_contact(world, list, k, tags[l], batch + used);
             used += record;
-            (*live)++;
+            live++;
         }
     }
-    XXH3_64bits_update(&state, batch, used);
+    if (used && sink(context, batch, used)) return -1;
+    return live;
+}
+
+static int append_sink(void *context, const unsigned char *bytes, size_t size)
+{
+    return dt_bytes_append(context, bytes, size);
+}
+
+static int hash_sink(void *context, const unsigned char *bytes, size_t size)
+{
+    XXH3_64bits_update(context, bytes, size);
+    return 0;
+}
+
+long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
+{
+    out->size = 0;
+    return stream_contacts(world, append_sink, out);
+}
+
+static uint64_t hash_contacts(const dt_world *world, long *live)
+{
+    XXH3_state_t state;
+    XXH3_64bits_reset(&state);
+    *live = stream_contacts(world, hash_sink, &state);
     return XXH3_64bits_digest(&state);
 }
 
