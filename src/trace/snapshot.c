@@ -137,7 +137,7 @@ int dt_snapshot_encode(const dt_world *world, dt_snapshot_buffers *b, dt_error *
     state_arrays(p, arrays);
     for (unsigned a = 0; a < ARRAYS_PER_PARTICLE; a++)
         shuffle8(body + a * n * sizeof(double), (const unsigned char *)arrays[a], n);
-    memcpy(body + arrays_size, b->contacts.data, b->contacts.size);
+    if (b->contacts.size) memcpy(body + arrays_size, b->contacts.data, b->contacts.size);
     b->raw.size = total;
 
     snapshot_header h = {
