@@ -16,6 +16,9 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace"))
 WORK = os.environ.get("DT_BENCH_DIR", os.path.join(ROOT, "out", "bench"))
 SETTLE_STEPS = 15000
+# steps per timed run and runs per configuration, for every bench script
+STEPS = int(os.environ.get("DT_BENCH_STEPS", "3000"))
+REPEAT = int(os.environ.get("DT_BENCH_REPEAT", "3"))
 
 
 def demtrace(*args, cwd=WORK):

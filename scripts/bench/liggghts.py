@@ -15,8 +15,7 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 import bedlib  # noqa: E402
 
-STEPS = int(os.environ.get("DT_BENCH_STEPS", "3000"))
-REPEAT = int(os.environ.get("DT_BENCH_REPEAT", "3"))
+STEPS, REPEAT = bedlib.STEPS, bedlib.REPEAT
 
 
 def ensure_liggghts():
@@ -71,7 +70,7 @@ def main():
     rates, ours = [], []
     for _ in range(REPEAT):  # taking turns: the machine's speed drifts
         rates.append(liggghts_rate(deck))
-        ours.append(bedlib.measure([(label, [scene, "--trace", "vs-liggghts.db", "--force"])], 1)[label])
+        ours.append(bedlib.rate_of(bedlib.demtrace("run", scene, "--trace", "vs-liggghts.db", "--force")))
     lig, dem = statistics.median(rates), statistics.median(ours)
     print(f"  {'LIGGGHTS 3.8 (Debian), 1 MPI rank':48s} {lig:11.4g} particle-steps/s  "
           f"(runs: {', '.join(f'{r:.4g}' for r in rates)})")

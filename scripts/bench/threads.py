@@ -8,8 +8,7 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 import bedlib  # noqa: E402
 
-STEPS = int(os.environ.get("DT_BENCH_STEPS", "3000"))
-REPEAT = int(os.environ.get("DT_BENCH_REPEAT", "3"))
+STEPS, REPEAT = bedlib.STEPS, bedlib.REPEAT
 
 
 def main():
