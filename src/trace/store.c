@@ -317,11 +317,28 @@ int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err)
     }
     int flags = writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY;
     if (connect(s, path, flags, err)) return -1;
-    if (check_schema(s, err) || check_integrity(s, err) || (writable && set_write_pragmas(s, err))) {
-        dt_store_close(s);
-        return -1;
+    if (check_schema(s, err) == 0) {
+        if (check_integrity(s, err) || (writable && set_write_pragmas(s, err))) {
+            dt_store_close(s);
+            return -1;
+        }
+        return 0;
     }
-    return 0;
+    /* A trace whose writer was killed can leave a hot rollback journal
+    ** (killed before the switch to WAL) or a write-ahead log that needs
+    ** recovery, and a read-only connection can run neither; when the file
+    ** may be written, one read-write connection runs it (it restores the
+    ** last committed state and changes no committed row) and the reader
+    ** starts again. */
+    int code = sqlite3_extended_errcode(s->db);
+    dt_store_close(s);
+    bool needs_writer = code == SQLITE_READONLY_ROLLBACK || code == SQLITE_READONLY_RECOVERY ||
+                        code == SQLITE_READONLY_CANTINIT;
+    if (writable || !needs_writer || access(path, W_OK) != 0) return -1;
+    dt_store recovery;
+    if (dt_store_open(&recovery, path, true, err)) return -1;
+    dt_store_close(&recovery);
+    return dt_store_open(s, path, false, err);
 }
 
 static int remove_file(const char *path, const char *suffix, dt_error *err)
