@@ -75,9 +75,10 @@ __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_p
     double v_t[3];
     dt_tangential_part(g->v_rel, g->n, v_t);
     double coulomb = pp->friction * (out->fn_elastic - f_min);
+    double coulomb_total = pp->friction * fabs(out->fn_total);
     out->slides = dt_tangential_force(rules, mem.spring, g->n, v_t, k_t,
                                       pp->damp_tangential * root_mk_t,
-                                      coulomb, out->fn_total, dt, out->f_t);
+                                      coulomb, coulomb_total, dt, out->f_t);
 
     out->moment[0] = out->moment[1] = out->moment[2] = 0.0;
     if (rolling && pp->has_rolling) {

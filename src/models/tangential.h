@@ -18,12 +18,14 @@
 #include "models/vec3.h"
 
 /* history: S (force) or xi (displacement); v_t: tangential relative velocity
-** of i at the contact; returns 1 when the contact slides. */
+** of i at the contact; limit_elastic = mu_s (F_n^elastic - F_min) and
+** limit_total = mu_s |F_n| (damping included): the Coulomb limits of the two
+** conventions; returns 1 when the contact slides. */
 __attribute__((always_inline)) static inline int dt_tangential_force(const dt_convention_rules *rules,
                                       double history[3], const double n[3],
                                       const double v_t[3], double k_t,
                                       double damping, double limit_elastic,
-                                      double fn_total, double dt,
+                                      double limit_total, double dt,
                                       double f_t[3])
 {
     double viscous[3] = {-damping * v_t[0], -damping * v_t[1], -damping * v_t[2]};
@@ -39,7 +41,7 @@ __attribute__((always_inline)) static inline int dt_tangential_force(const dt_co
     dt_tangential_part(history, n, projected);
     for (int c = 0; c < 3; c++) history[c] = projected[c];
     double spring[3] = {-k_t * history[0], -k_t * history[1], -k_t * history[2]};
-    double limit = rules->limit_includes_damping ? fabs(fn_total) : limit_elastic;
+    double limit = rules->limit_includes_damping ? limit_total : limit_elastic;
     double spring2 = dt_dot3(spring, spring);
     if (spring2 > limit * limit) {
         double ratio = limit / sqrt(spring2);

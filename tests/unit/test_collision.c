@@ -16,6 +16,7 @@ typedef struct collision_result {
     double rebound_speed[2]; /* |v_x| of each sphere after separation, m/s */
     double peak_tangential;  /* max |S|, N */
     double first_contact_force; /* elastic normal force at the first contact step, N */
+    double peak_friction_use;   /* max |F_t| / (mu_s |F_n|), F_n with damping */
     int steps;
 } collision_result;
 
@@ -53,6 +54,17 @@ static int run_collision(const collision_setup *setup, collision_result *out)
             const double *S = &w->pp.spring[0];
             double mag = sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
             if (mag > out->peak_tangential) out->peak_tangential = mag;
+            /* F_t = slot force + F_n n, n the unit vector from 0 to 1 */
+            const dt_particles *p = &w->particles;
+            double n[3] = {p->px[1] - p->px[0], p->py[1] - p->py[0], p->pz[1] - p->pz[0]};
+            double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), ft2 = 0.0;
+            for (int c = 0; c < 3; c++) {
+                double ft = w->pp.force[c] + w->pp.fn_total[0] * n[c] / len;
+                ft2 += ft * ft;
+            }
+            double use = sqrt(ft2) / (setup->friction * fabs(w->pp.fn_total[0]));
+            if (setup->friction > 0 && w->pp.fn_total[0] != 0 && use > out->peak_friction_use)
+                out->peak_friction_use = use;
         }
         prev = d;
         t_prev = t;
@@ -198,8 +210,27 @@ static void oblique_collision_scales_with_friction(void)
     }
 }
 
+/* The liggghts convention limits the tangential force, damping included,
+** at mu_s |F_n| with F_n including damping: a grazing contact slides, and
+** its tangential force then sits exactly on that limit, for each mu_s. */
+static void liggghts_coulomb_limit_is_mu_times_normal_force(void)
+{
+    const double mu[] = {0.1, 0.3};
+    for (int k = 0; k < 2; k++) {
+        collision_setup s = collision_defaults();
+        s.offset = 0.99;
+        s.friction = mu[k];
+        s.convention = DT_CONVENTION_LIGGGHTS;
+        collision_result r;
+        CHECK(run_collision(&s, &r) == 0);
+        dt_test_report("liggghts, mu_s = %.1f: peak |F_t| / (mu_s |F_n|) = %.15f", mu[k], r.peak_friction_use);
+        CHECK_REL(r.peak_friction_use, 1.0, 1e-12);
+    }
+}
+
 DT_TESTS(DT_TEST(hertz_elastic_velocity_verlet), DT_TEST(hertz_elastic_symplectic_euler),
          DT_TEST(hertz_elastic_explicit_euler_drift), DT_TEST(realized_restitution_unclamped),
          DT_TEST(realized_restitution_edem_clamped),
          DT_TEST(softer_contact_overlaps_more_and_longer),
-         DT_TEST(oblique_collision_scales_with_friction))
+         DT_TEST(oblique_collision_scales_with_friction),
+         DT_TEST(liggghts_coulomb_limit_is_mu_times_normal_force))
