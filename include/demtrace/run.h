@@ -27,6 +27,10 @@ typedef struct dt_run_identity {
 ** which stops the run. */
 typedef struct dt_output {
     void *self;
+    /* the output hashes the state at the steps that are multiples of this
+    ** (0: never); the run asks the engine to keep the contacts' records for
+    ** them (dt_world_keep_contact_records) */
+    uint64_t hash_stride;
     int (*begin)(void *self, const dt_run_identity *id, const dt_world *world, dt_error *err);
     /* after every step, including step 0 (the initial state) before the first */
     int (*step)(void *self, const dt_world *world, dt_error *err);
@@ -42,6 +46,10 @@ typedef struct dt_output {
                  const char *message, dt_error *err);
     /* status: "completed", "failed: <message>" or "interrupted" */
     int (*end)(void *self, const dt_world *world, const char *status, dt_error *err);
+    /* a restartable snapshot of this state, out of the output's schedule: the
+    ** last good state of a run the validity checks stopped
+    ** (docs/robustness.md); NULL for an output that keeps no snapshots */
+    int (*snapshot)(void *self, const dt_world *world, dt_error *err);
 } dt_output;
 
 typedef struct dt_run_control {

@@ -39,6 +39,12 @@ double dt_world_time(const dt_world *world);
 int dt_world_particle_count(const dt_world *world);
 const dt_scene *dt_world_scene(const dt_world *world);
 
+/* The caller will hash the state at the steps that are multiples of
+** `stride` (0: none): the force kernels then keep the live contacts'
+** canonical records on those steps, so that hashing them is cheap. The
+** records change no value; the hash is the same with or without them. */
+void dt_world_keep_contact_records(dt_world *world, uint64_t stride);
+
 /* Smallest Rayleigh time step over the scene's particles, s. */
 double dt_world_rayleigh_time_step(const dt_world *world);
 

@@ -6,8 +6,8 @@
 ** start[i] .. start[i+1]-1 with increasing j. For particle-particle pairs
 ** i < j; for particle-wall pairs j is the wall index. Each pair has its own
 ** force slot, written only by the thread that evaluates that pair, so no two
-** threads ever write the same memory; particles then gather their slots in a
-** fixed order (see gather.c). History arrays exist only for what the scene
+** threads ever write the same memory; each particle's total is summed from
+** them in a fixed order (see forces.c). History arrays exist only for what the scene
 ** uses: rolling is NULL without rolling resistance, eepa NULL without EEPA.
 */
 #ifndef DT_ENGINE_CONTACTS_H

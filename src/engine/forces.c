@@ -1,37 +1,59 @@
 /*
-** Contact forces: every listed pair's force into its own slot.
+** Contact forces: every listed contact's force into its own slot, and each
+** particle's total force summed in the canonical order.
 **
-** Workers own contiguous ranges of the particle-particle list (by pair
-** index) and of the particles (for their wall contacts); a slot is written
-** by exactly one worker, so the slots, and everything gathered from them,
-** are the same bits for any number of workers. In the non-deterministic
-** mode the kernels also add their forces straight into the particles'
-** accumulators with atomics, in whatever order the schedule produces.
+** The canonical order. Particle k's force is m g, then its particle
+** contacts by increasing partner id (the pairs (i, k), i < k, by increasing
+** i, then its own pairs (k, j) by increasing j), then its wall contacts by
+** wall index. Pairs are listed sorted by (i, j), so walking the rows in
+** order and adding each pair's force to both of its particles as it is
+** evaluated produces exactly that order, and x + (-y) is exactly x - y.
 **
-** With one worker the kernels add straight into the particles too, without
-** atomics and without the gather: pairs come sorted by (i, j), so particle
-** k receives m g, then its pairs (i, k) by increasing i, then its pairs
-** (k, j) by increasing j, then its walls - the canonical gather's order,
-** and x + (-y) is exactly x - y. The bits are those of any thread count.
+** Deterministic mode, W workers. Worker w owns a contiguous range of rows
+** [b, e) (particles, balanced by their number of listed pairs) and sums its
+** particles itself, so no gather pass and no reverse index are needed:
+**   A. it evaluates its "outgoing" pairs, (i, j) with j >= e, into their
+**      slots only (their j belongs to a later worker);
+**   -- barrier --
+**   B. it starts its particles at m g, adds the outgoing pairs of the
+**      earlier workers that end in [b, e) (for a given j these come by
+**      increasing i: workers in order, each in list order), then walks its
+**      rows in order: an inner pair is evaluated and added to both
+**      particles, an outgoing pair's slot is added to i, and after row i
+**      its wall contacts are evaluated and added to i.
+** Every particle receives its terms in the canonical order, so the bits
+** are those of one worker (for which A is empty) for any W.
 **
-** One kernel per (eepa, rolling) combination is instantiated from the
+** Non-deterministic mode: workers own contiguous ranges of pairs (and of
+** particles for the wall contacts) and add into the accumulators with
+** atomics, in whatever order the schedule produces.
+**
+** One kernel set per (eepa, rolling) combination is instantiated from the
 ** inline contact law with constant flags and chosen once per world.
+**
+** On a step the trace will hash, each worker also appends the canonical
+** record of every live contact it owns to its own buffer, in list order;
+** the workers' ranges are contiguous in list order, so the buffers
+** concatenated in worker order are the contacts group's bytes for any
+** thread count.
 */
 #include "engine/atomic_add.h"
+#include "engine/contact_record.h"
 #include "engine/pool.h"
 #include "engine/world_impl.h"
 #include "models/contact_law.h"
 
 #include <math.h>
 #include <stddef.h>
+#include <stdlib.h>
 
 typedef struct force_counts {
     uint64_t slides, clamps;
 } force_counts;
 
-/* Accumulation straight into the particle: atomic when several workers
-** may add to the same particle, plain with one. */
-static inline void add_to_particle(dt_particles *p, int k, const double f[3], const double t[3], bool atomic)
+/* Accumulation into the particle: atomic when several workers may add to
+** the same particle (non-deterministic mode), plain otherwise. */
+__attribute__((always_inline)) static inline void add_to_particle(dt_particles *p, int k, const double f[3], const double t[3], bool atomic)
 {
     if (atomic) {
         dt_atomic_add(&p->fx[k], f[0]);
@@ -44,6 +66,30 @@ static inline void add_to_particle(dt_particles *p, int k, const double f[3], co
     }
     p->fx[k] += f[0]; p->fy[k] += f[1]; p->fz[k] += f[2];
     p->tx[k] += t[0]; p->ty[k] += t[1]; p->tz[k] += t[2];
+}
+
+/* Pair k's share of j: minus the force on i, and the torque on j. */
+__attribute__((always_inline)) static inline void add_pair_to_j(dt_particles *p, const dt_contact_list *pp, int k, bool atomic)
+{
+    const double *f = &pp->force[3 * k];
+    double minus_f[3] = {-f[0], -f[1], -f[2]};
+    add_to_particle(p, pp->j[k], minus_f, &pp->torque_j[3 * k], atomic);
+}
+
+__attribute__((always_inline)) static inline void add_contact_to_i(dt_particles *p, const dt_contact_list *list, int k, bool atomic)
+{
+    add_to_particle(p, list->i[k], &list->force[3 * k], &list->torque_i[3 * k], atomic);
+}
+
+void dt_gravity_only_range(dt_world *world, int begin, int end)
+{
+    dt_particles *p = &world->particles;
+    const double *g = world->gravity;
+    for (int k = begin; k < end; k++) {
+        double m = p->mass[k];
+        p->fx[k] = m * g[0]; p->fy[k] = m * g[1]; p->fz[k] = m * g[2];
+        p->tx[k] = 0; p->ty[k] = 0; p->tz[k] = 0;
+    }
 }
 
 /* The contact law for live contact k of `list`, its results into the
@@ -75,137 +121,317 @@ __attribute__((always_inline)) static inline void evaluate_contact(
     list->fn_total[k] = r.fn_total;
 }
 
-static inline void particle_pairs(dt_world *world, int begin, int end,
-                                  const bool eepa, const bool rolling,
-                                  force_counts *counts)
+/* Particle pair k into its slots; returns whether it touches. */
+__attribute__((always_inline)) static inline bool evaluate_pair(dt_world *world, int k, const bool eepa,
+                                                                const bool rolling, force_counts *counts)
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp;
-    const bool direct = world->accumulate_directly, atomic = world->options.nondeterministic;
-    const int materials = world->material_count;
-    for (int k = begin; k < end; k++) {
-        int i = pp->i[k], j = pp->j[k];
-        double d[3] = {p->px[j] - p->px[i], p->py[j] - p->py[i], p->pz[j] - p->pz[i]};
-        double ri = p->radius[i], rj = p->radius[j], sum = ri + rj;
-        double d2 = dt_dot3(d, d);
-        if (d2 >= sum * sum) {
-            if (pp->touching[k]) dt_contact_clear(pp, k);
-            continue;
-        }
-        double dist = sqrt(d2), inv_dist = 1.0 / dist;
-        dt_contact_geometry g;
-        for (int c = 0; c < 3; c++) g.n[c] = d[c] * inv_dist;
-        g.overlap = sum - dist;
-        g.r_eff = ri * rj / sum;
-        double mi = p->mass[i], mj = p->mass[j];
-        g.m_eff = mi * mj / (mi + mj);
-        double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
-        double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wj[3] = {p->wx[j], p->wy[j], p->wz[j]};
-        double wi_n[3], wj_n[3];
-        dt_cross3(wi, g.n, wi_n);
-        dt_cross3(wj, g.n, wj_n);
-        g.v_rel[0] = (p->vx[i] - p->vx[j]) + arm_i * wi_n[0] + arm_j * wj_n[0];
-        g.v_rel[1] = (p->vy[i] - p->vy[j]) + arm_i * wi_n[1] + arm_j * wj_n[1];
-        g.v_rel[2] = (p->vz[i] - p->vz[j]) + arm_i * wi_n[2] + arm_j * wj_n[2];
-        for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c] - wj[c];
-
-        const dt_pair_params *params = &world->params[p->material[i] * materials + p->material[j]];
-        dt_contact_memory mem = {&pp->spring[3 * k], rolling ? &pp->rolling[3 * k] : NULL,
-                                 eepa ? &pp->eepa[k] : NULL};
-        evaluate_contact(world, pp, k, params, &g, mem, arm_i, arm_j, eepa, rolling, counts);
-        const double *f = &pp->force[3 * k];
-        if (direct) {
-            double minus_f[3] = {-f[0], -f[1], -f[2]};
-            add_to_particle(p, i, f, &pp->torque_i[3 * k], atomic);
-            add_to_particle(p, j, minus_f, &pp->torque_j[3 * k], atomic);
-        }
+    int i = pp->i[k], j = pp->j[k];
+    double d[3] = {p->px[j] - p->px[i], p->py[j] - p->py[i], p->pz[j] - p->pz[i]};
+    double ri = p->radius[i], rj = p->radius[j], sum = ri + rj;
+    double d2 = dt_dot3(d, d);
+    /* written so that a NaN distance counts as apart: a non-finite particle
+    ** must not spread into its partners before the check names it */
+    if (!(d2 < sum * sum)) {
+        if (pp->touching[k]) dt_contact_clear(pp, k);
+        return false;
     }
+    double dist = sqrt(d2), inv_dist = 1.0 / dist;
+    dt_contact_geometry g;
+    for (int c = 0; c < 3; c++) g.n[c] = d[c] * inv_dist;
+    g.overlap = sum - dist;
+    g.r_eff = ri * rj / sum;
+    double mi = p->mass[i], mj = p->mass[j];
+    g.m_eff = mi * mj / (mi + mj);
+    double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
+    double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wj[3] = {p->wx[j], p->wy[j], p->wz[j]};
+    double wi_n[3], wj_n[3];
+    dt_cross3(wi, g.n, wi_n);
+    dt_cross3(wj, g.n, wj_n);
+    g.v_rel[0] = (p->vx[i] - p->vx[j]) + arm_i * wi_n[0] + arm_j * wj_n[0];
+    g.v_rel[1] = (p->vy[i] - p->vy[j]) + arm_i * wi_n[1] + arm_j * wj_n[1];
+    g.v_rel[2] = (p->vz[i] - p->vz[j]) + arm_i * wi_n[2] + arm_j * wj_n[2];
+    for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c] - wj[c];
+
+    const dt_pair_params *params = &world->params[p->material[i] * world->material_count + p->material[j]];
+    dt_contact_memory mem = {&pp->spring[3 * k], rolling ? &pp->rolling[3 * k] : NULL,
+                             eepa ? &pp->eepa[k] : NULL};
+    evaluate_contact(world, pp, k, params, &g, mem, arm_i, arm_j, eepa, rolling, counts);
+    return true;
 }
 
-static inline void wall_contacts(dt_world *world, int begin, int end,
-                                 const bool eepa, const bool rolling,
-                                 force_counts *counts)
+/* Wall contact k of particle i into its slots; returns whether it touches. */
+__attribute__((always_inline)) static inline bool evaluate_wall(dt_world *world, int i, int k, const bool eepa,
+                                                                const bool rolling, force_counts *counts)
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pw = &world->pw;
-    const bool direct = world->accumulate_directly, atomic = world->options.nondeterministic;
-    const int materials = world->material_count;
-    for (int i = begin; i < end; i++) {
-        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
-            const dt_wall *wall = &world->walls[pw->j[k]];
-            double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
-            double distance = dt_wall_nearest_point(wall, x, nearest);
-            double ri = p->radius[i];
-            if (distance >= ri) {
-                if (pw->touching[k]) dt_contact_clear(pw, k);
-                continue;
-            }
-            dt_contact_geometry g;
-            if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
-                for (int c = 0; c < 3; c++) g.n[c] = -wall->normal[c];
-            } else {
-                double inv = 1.0 / distance;
-                for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) * inv;
-            }
-            g.overlap = ri - distance;
-            g.r_eff = ri;
-            g.m_eff = p->mass[i];
-            double arm = ri - 0.5 * g.overlap;
-            double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wi_n[3];
-            dt_cross3(wi, g.n, wi_n);
-            g.v_rel[0] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
-            g.v_rel[1] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
-            g.v_rel[2] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
-            for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c];
-
-            int wall_material = wall->material >= 0 ? wall->material : p->material[i];
-            const dt_pair_params *params = &world->params[p->material[i] * materials + wall_material];
-            dt_contact_memory mem = {&pw->spring[3 * k], rolling ? &pw->rolling[3 * k] : NULL,
-                                     eepa ? &pw->eepa[k] : NULL};
-            evaluate_contact(world, pw, k, params, &g, mem, arm, 0.0, eepa, rolling, counts);
-            if (direct) add_to_particle(p, i, &pw->force[3 * k], &pw->torque_i[3 * k], atomic);
-        }
+    const dt_wall *wall = &world->walls[pw->j[k]];
+    double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
+    double distance = dt_wall_nearest_point(wall, x, nearest);
+    double ri = p->radius[i];
+    if (!(distance < ri)) {
+        if (pw->touching[k]) dt_contact_clear(pw, k);
+        return false;
     }
+    dt_contact_geometry g;
+    if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
+        for (int c = 0; c < 3; c++) g.n[c] = -wall->normal[c];
+    } else {
+        double inv = 1.0 / distance;
+        for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) * inv;
+    }
+    g.overlap = ri - distance;
+    g.r_eff = ri;
+    g.m_eff = p->mass[i];
+    double arm = ri - 0.5 * g.overlap;
+    double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wi_n[3];
+    dt_cross3(wi, g.n, wi_n);
+    g.v_rel[0] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
+    g.v_rel[1] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
+    g.v_rel[2] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
+    for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c];
+
+    int wall_material = wall->material >= 0 ? wall->material : p->material[i];
+    const dt_pair_params *params = &world->params[p->material[i] * world->material_count + wall_material];
+    dt_contact_memory mem = {&pw->spring[3 * k], rolling ? &pw->rolling[3 * k] : NULL,
+                             eepa ? &pw->eepa[k] : NULL};
+    evaluate_contact(world, pw, k, params, &g, mem, arm, 0.0, eepa, rolling, counts);
+    return true;
 }
 
-typedef void (*force_kernel)(dt_world *world, int worker, int workers, force_counts *counts);
+/* What one worker's part of a force evaluation writes besides the slots. */
+typedef struct force_output {
+    force_counts counts;
+    unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
+} force_output;
 
-#define DT_FORCE_KERNEL(name, eepa, rolling)                                        \
-    static void name(dt_world *world, int worker, int workers, force_counts *counts) \
-    {                                                                              \
-        int begin, end;                                                            \
-        dt_pool_range(world->pp.count, worker, workers, &begin, &end);             \
-        particle_pairs(world, begin, end, eepa, rolling, counts);                  \
-        dt_pool_range(world->particles.count, worker, workers, &begin, &end);      \
-        wall_contacts(world, begin, end, eepa, rolling, counts);                   \
+/* The first row of worker w's range: rows are split so that each worker
+** has about count / workers listed pairs (a function of the list alone). */
+static int first_row(const dt_world *world, int w, int workers)
+{
+    int n = world->particles.count;
+    if (w == 0) return 0;
+    if (w == workers) return n;
+    long long target = (long long)world->pp.count * w / workers;
+    int lo = 0, hi = n;  /* the first row r with start[r] >= target */
+    while (lo < hi) {
+        int mid = lo + (hi - lo) / 2;
+        if (world->pp.start[mid] >= target) hi = mid;
+        else lo = mid + 1;
     }
-DT_FORCE_KERNEL(kernel_hertz, false, false)
-DT_FORCE_KERNEL(kernel_hertz_rolling, false, true)
-DT_FORCE_KERNEL(kernel_eepa, true, false)
-DT_FORCE_KERNEL(kernel_eepa_rolling, true, true)
+    return lo;
+}
+
+/* Deterministic phase A: worker w's outgoing pairs into their slots, and
+** their indices, in list order, into its outgoing list. */
+__attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
+                                                                 dt_force_work *work, const bool eepa,
+                                                                 const bool rolling, force_counts *counts)
+{
+    const dt_contact_list *pp = &world->pp;
+    work->outgoing_count = 0;
+    for (int i = begin; i < end; i++)
+        for (int k = pp->start[i + 1] - 1; k >= pp->start[i] && pp->j[k] >= end; k--) {
+            evaluate_pair(world, k, eepa, rolling, counts);
+            work->outgoing[work->outgoing_count++] = k;
+        }
+}
+
+/* Deterministic phase B (see the top of the file). */
+__attribute__((always_inline)) static inline void owned_rows(dt_world *world, int worker, int begin, int end,
+                                                             const bool eepa, const bool rolling,
+                                                             force_output *out)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    dt_gravity_only_range(world, begin, end);
+    for (int u = 0; u < worker; u++) {
+        const dt_force_work *earlier = &world->force_work[u];
+        for (int o = 0; o < earlier->outgoing_count; o++) {
+            int k = earlier->outgoing[o];
+            if (pp->j[k] >= begin && pp->j[k] < end && pp->touching[k]) add_pair_to_j(p, pp, k, false);
+        }
+    }
+    unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
+    for (int i = begin; i < end; i++) {
+        for (int k = pp->start[i]; k < pp->start[i + 1]; k++) {
+            if (pp->j[k] < end) {
+                if (!evaluate_pair(world, k, eepa, rolling, &out->counts)) continue;
+                add_contact_to_i(p, pp, k, false);
+                add_pair_to_j(p, pp, k, false);
+            } else {
+                if (!pp->touching[k]) continue;
+                add_contact_to_i(p, pp, k, false);
+            }
+            if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+        }
+        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
+            if (!evaluate_wall(world, i, k, eepa, rolling, &out->counts)) continue;
+            add_contact_to_i(p, pw, k, false);
+            if (wall_record)
+                wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
+        }
+    }
+    out->pair_record = pair_record;
+    out->wall_record = wall_record;
+}
+
+/* Non-deterministic mode: pair range [pairs_begin, pairs_end), then the wall
+** contacts of particles [begin, end), added with atomics. */
+__attribute__((always_inline)) static inline void schedule_order(dt_world *world, int pairs_begin, int pairs_end,
+                                                                 int begin, int end, const bool eepa,
+                                                                 const bool rolling, force_output *out)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
+    for (int k = pairs_begin; k < pairs_end; k++) {
+        if (!evaluate_pair(world, k, eepa, rolling, &out->counts)) continue;
+        add_contact_to_i(p, pp, k, true);
+        add_pair_to_j(p, pp, k, true);
+        if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+    }
+    for (int i = begin; i < end; i++)
+        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
+            if (!evaluate_wall(world, i, k, eepa, rolling, &out->counts)) continue;
+            add_contact_to_i(p, pw, k, true);
+            if (wall_record)
+                wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
+        }
+    out->pair_record = pair_record;
+    out->wall_record = wall_record;
+}
+
+/* Room for `bytes` more in a buffer; false when out of memory. */
+static bool reserve_bytes(void **buffer, size_t *capacity, size_t bytes)
+{
+    if (bytes <= *capacity) return true;
+    size_t bigger = *capacity ? *capacity : 65536;
+    while (bigger < bytes) bigger *= 2;
+    void *grown = realloc(*buffer, bigger);
+    if (!grown) return false;
+    *buffer = grown;
+    *capacity = bigger;
+    return true;
+}
+
+/* Point `out` at worker w's record buffers, with room for a record per
+** listed contact it may keep; no records when the buffers cannot grow. */
+static void start_records(dt_contact_records *records, size_t record_size, int pairs, int walls,
+                          force_output *out)
+{
+    out->pair_record = out->wall_record = NULL;
+    if (!records) return;
+    records->failed =
+        !reserve_bytes((void **)&records->pairs, &records->pair_capacity, record_size * (size_t)pairs) ||
+        !reserve_bytes((void **)&records->walls, &records->wall_capacity, record_size * (size_t)walls);
+    if (records->failed) return;
+    out->pair_record = records->pairs;
+    out->wall_record = records->walls;
+}
+
+static void finish_records(dt_contact_records *records, const force_output *out)
+{
+    if (!records || records->failed) return;
+    records->pair_bytes = (size_t)(out->pair_record - records->pairs);
+    records->wall_bytes = (size_t)(out->wall_record - records->walls);
+}
+
+typedef void (*force_phase)(dt_world *world, int worker, int workers, force_output *out,
+                            dt_contact_records *records);
+
+typedef struct force_kernels {
+    force_phase outgoing, owned, schedule;
+} force_kernels;
+
+/* The three phases for one (eepa, rolling) combination. */
+#define DT_FORCE_KERNELS(name, eepa, rolling)                                                        \
+    static void name##_outgoing(dt_world *world, int worker, int workers, force_output *out,         \
+                                dt_contact_records *records)                                        \
+    {                                                                                               \
+        (void)records;                                                                              \
+        int begin = first_row(world, worker, workers), end = first_row(world, worker + 1, workers);  \
+        dt_force_work *work = &world->force_work[worker];                                           \
+        int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
+        if (!reserve_bytes((void **)&work->outgoing, &work->outgoing_capacity,                      \
+                           sizeof(int32_t) * (size_t)pairs)) {                                      \
+            work->failed = true;                                                                    \
+            return;                                                                                 \
+        }                                                                                           \
+        outgoing_pairs(world, begin, end, work, eepa, rolling, &out->counts);                       \
+    }                                                                                               \
+    static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
+                             dt_contact_records *records)                                           \
+    {                                                                                               \
+        int begin = first_row(world, worker, workers), end = first_row(world, worker + 1, workers);  \
+        start_records(records, dt_contact_record_bytes(rolling, eepa),                              \
+                      world->pp.start[end] - world->pp.start[begin],                                \
+                      world->pw.start[end] - world->pw.start[begin], out);                          \
+        owned_rows(world, worker, begin, end, eepa, rolling, out);                                  \
+        finish_records(records, out);                                                               \
+    }                                                                                               \
+    static void name##_schedule(dt_world *world, int worker, int workers, force_output *out,         \
+                                dt_contact_records *records)                                        \
+    {                                                                                               \
+        int pairs_begin, pairs_end, begin, end;                                                     \
+        dt_pool_range(world->pp.count, worker, workers, &pairs_begin, &pairs_end);                  \
+        dt_pool_range(world->particles.count, worker, workers, &begin, &end);                       \
+        start_records(records, dt_contact_record_bytes(rolling, eepa), pairs_end - pairs_begin,     \
+                      world->pw.start[end] - world->pw.start[begin], out);                          \
+        schedule_order(world, pairs_begin, pairs_end, begin, end, eepa, rolling, out);              \
+        finish_records(records, out);                                                               \
+    }
+DT_FORCE_KERNELS(hertz, false, false)
+DT_FORCE_KERNELS(hertz_rolling, false, true)
+DT_FORCE_KERNELS(eepa, true, false)
+DT_FORCE_KERNELS(eepa_rolling, true, true)
 
 /* Indexed by [has_eepa][has_rolling]. */
-static const force_kernel kernels[2][2] = {
-    {kernel_hertz, kernel_hertz_rolling},
-    {kernel_eepa, kernel_eepa_rolling},
+static const force_kernels kernel_table[2][2] = {
+    {{hertz_outgoing, hertz_owned, hertz_schedule},
+     {hertz_rolling_outgoing, hertz_rolling_owned, hertz_rolling_schedule}},
+    {{eepa_outgoing, eepa_owned, eepa_schedule},
+     {eepa_rolling_outgoing, eepa_rolling_owned, eepa_rolling_schedule}},
 };
 
 typedef struct force_task {
     dt_world *world;
-    force_kernel kernel;
+    force_phase phase;
+    bool keep_records;
 } force_task;
 
-static void run_forces(void *context, int worker, int workers)
+static void run_phase(void *context, int worker, int workers)
 {
     force_task *task = context;
-    force_counts counts = {0, 0};
-    task->kernel(task->world, worker, workers, &counts);
-    task->world->worker[worker].slides += counts.slides;
-    task->world->worker[worker].clamps += counts.clamps;
+    dt_world *world = task->world;
+    force_output out = {{0, 0}, NULL, NULL};
+    task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
+    world->worker[worker].slides += out.counts.slides;
+    world->worker[worker].clamps += out.counts.clamps;
 }
 
-void dt_forces_evaluate(dt_world *world)
+int dt_forces_evaluate(dt_world *world, bool keep_records)
 {
-    force_task task = {world, kernels[world->has_eepa][world->has_rolling]};
-    dt_pool_run(world->pool, run_forces, &task);
+    const force_kernels *k = &kernel_table[world->has_eepa][world->has_rolling];
+    int workers = dt_pool_size(world->pool);
+    force_task task = {world, NULL, keep_records && world->records};
+    if (world->options.nondeterministic) {
+        task.phase = k->schedule;
+    } else {
+        if (workers > 1) {
+            for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
+            task.phase = k->outgoing;
+            dt_pool_run(world->pool, run_phase, &task);
+            for (int w = 0; w < workers; w++)
+                if (world->force_work[w].failed) return -1;
+        }
+        task.phase = k->owned;
+    }
+    dt_pool_run(world->pool, run_phase, &task);
+    if (!task.keep_records) return 0;
+    for (int w = 0; w < workers; w++)
+        if (world->records[w].failed) return 0;
+    return 1;
 }

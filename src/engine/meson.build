@@ -6,7 +6,6 @@ demtrace_sources += files(
   'contact_list.c',
   'neighbour.c',
   'forces.c',
-  'gather.c',
   'step.c',
   'world.c',
 )

@@ -11,9 +11,7 @@
 **      within reach;
 **   3. concatenates the workers' lists in worker order (so the list is sorted
 **      by (i, j) whatever the number of workers) and carries the history of
-**      every pair that was touching from the old list (a merge per i);
-**   4. builds the reverse index (pairs where k is j, sorted by i) that the
-**      canonical gather needs.
+**      every pair that was touching from the old list (a merge per i).
 ** The result does not depend on the number of workers.
 */
 #include "engine/pool.h"
@@ -166,7 +164,8 @@ static void collect_candidates(void *context, int worker, int workers)
                 }
             }
         }
-        sort_ascending(buf->pairs + first, buf->pair_count - first);
+        /* pairs is still NULL before the first push, and NULL + 0 is undefined */
+        if (buf->pair_count > first) sort_ascending(buf->pairs + first, buf->pair_count - first);
         work->pair_count_of[i] = buf->pair_count - first;
 
         int first_wall = buf->wall_count;
@@ -241,10 +240,9 @@ static int ensure_work(dt_world *world)
         work->wall_count_of = malloc(sizeof(int32_t) * (size_t)(n + 1));
         world->grid.cell_particle = malloc(sizeof(int32_t) * (size_t)(n + 1));
         world->grid.particle_cell = malloc(sizeof(int32_t) * (size_t)(n + 1));
-        world->pp_rev_start = malloc(sizeof(int32_t) * (size_t)(n + 1));
         world->neighbour_work = work;
         if (!work->buffer || !work->pair_count_of || !work->wall_count_of ||
-            !world->grid.cell_particle || !world->grid.particle_cell || !world->pp_rev_start)
+            !world->grid.cell_particle || !world->grid.particle_cell)
             return -1;
     }
     return 0;
@@ -266,25 +264,6 @@ static int reserve_like(dt_world *world, dt_contact_list *list, int count, bool 
     return dt_contact_list_reserve(list, capacity, world->has_rolling, world->has_eepa, two_sided);
 }
 
-/* Step 4: pairs in which k is j, in increasing i (a stable counting sort of
-** the pair indices by j). */
-static int build_reverse_index(dt_world *world)
-{
-    int n = world->particles.count;
-    dt_contact_list *pp = &world->pp;
-    int32_t *rs = world->pp_rev_start;
-    memset(rs, 0, sizeof(int32_t) * (size_t)(n + 1));
-    for (int k = 0; k < pp->count; k++) rs[pp->j[k] + 1]++;
-    for (int k = 0; k < n; k++) rs[k + 1] += rs[k];
-    int32_t *grown = realloc(world->pp_rev_pair, sizeof(int32_t) * (size_t)(pp->count + 1));
-    if (!grown) return -1;
-    world->pp_rev_pair = grown;
-    int32_t *cursor = world->neighbour_work->pair_count_of;
-    memcpy(cursor, rs, sizeof(int32_t) * (size_t)n);
-    for (int k = 0; k < pp->count; k++) grown[cursor[pp->j[k]]++] = k;
-    return 0;
-}
-
 int dt_neighbour_rebuild(dt_world *world)
 {
     if (ensure_work(world)) return -1;
@@ -303,7 +282,6 @@ int dt_neighbour_rebuild(dt_world *world)
     if (reserve_like(world, &world->pp, world->pp.count, true)) return -1;
     if (reserve_like(world, &world->pw, world->pw.count, false)) return -1;
     dt_pool_run(world->pool, assemble, world);
-    if (build_reverse_index(world)) return -1;
 
     dt_particles *p = &world->particles;
     memcpy(p->ref_x, p->px, sizeof(double) * (size_t)n);
@@ -333,7 +311,5 @@ void dt_neighbour_free(dt_world *world)
     free(world->grid.cell_cursor);
     free(world->grid.cell_particle);
     free(world->grid.particle_cell);
-    free(world->pp_rev_start);
-    free(world->pp_rev_pair);
     world->neighbour_work = NULL;
 }

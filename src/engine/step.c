@@ -5,12 +5,11 @@
 **                                      non-deterministic mode the force
 **                                      accumulators restart at m g
 **   walls, gravity at the evaluation time; neighbour lists if needed
-**   forces  (parallel over pairs)      every contact into its slot
-**   after   (parallel over particles)  canonical gather (deterministic
-**                                      mode), integrator's second stage,
+**   forces  (parallel over rows)       every contact into its slot, each
+**                                      particle's total in canonical order
+**   after   (parallel over particles)  integrator's second stage,
 **                                      non-finite check
 */
-#include "engine/gather.h"
 #include "engine/pool.h"
 #include "engine/step.h"
 #include "integrators/integrator.h"
@@ -30,7 +29,7 @@ static void phase_before(void *context, int worker, int workers)
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
     if (world->integrator->before_forces)
         record_displacement(world, worker, world->integrator->before_forces(world, begin, end));
-    if (world->accumulate_directly) dt_gravity_only_range(world, begin, end);
+    if (world->options.nondeterministic) dt_gravity_only_range(world, begin, end);
 }
 
 static int first_nonfinite(const dt_particles *p, int begin, int end)
@@ -48,7 +47,6 @@ static void phase_after(void *context, int worker, int workers)
     dt_world *world = context;
     int begin, end;
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
-    if (!world->accumulate_directly) dt_gather_range(world, begin, end);
     if (world->integrator->after_forces) {
         double max2 = world->integrator->after_forces(world, begin, end);
         if (!world->integrator->forces_after_drift) record_displacement(world, worker, max2);
@@ -94,12 +92,19 @@ int dt_world_step(dt_world *world, dt_error *err)
     uint64_t eval_step = integrator->forces_after_drift ? world->step + 1 : world->step;
     double t_eval = (double)eval_step * world->dt;
     dt_gravity_at(world->scene, t_eval, world->gravity);
-    if (integrator->before_forces || world->accumulate_directly)
+    if (integrator->before_forces || world->options.nondeterministic)
         dt_pool_run(world->pool, phase_before, world);
     if (dt_world_prepare_forces(world, t_eval, err)) return -1;
-    dt_forces_evaluate(world);
+    /* The history this evaluation leaves is the state's at the end of the
+    ** step, whatever the integrator: records kept now describe step + 1. */
+    int recorded = dt_forces_evaluate(world, world->record_stride &&
+                                                 (world->step + 1) % world->record_stride == 0);
+    if (recorded < 0)
+        return dt_fail(err, DT_ERR_INTERNAL, "contact forces: out of memory at step %llu",
+                       (unsigned long long)world->step);
     dt_pool_run(world->pool, phase_after, world);
     world->step++;
+    world->recorded_step = recorded > 0 ? world->step : DT_NO_RECORDS;
 
     int bad = -1;
     for (int w = 0; w < dt_pool_size(world->pool); w++)
@@ -120,17 +125,12 @@ static void phase_gravity_only(void *context, int worker, int workers)
     dt_gravity_only_range(world, begin, end);
 }
 
-static void phase_gather_only(void *context, int worker, int workers)
+int dt_world_evaluate_initial_forces(dt_world *world, dt_error *err)
 {
-    dt_world *world = context;
-    int begin, end;
-    dt_pool_range(world->particles.count, worker, workers, &begin, &end);
-    dt_gather_range(world, begin, end);
-}
-
-void dt_world_evaluate_initial_forces(dt_world *world)
-{
-    if (world->accumulate_directly) dt_pool_run(world->pool, phase_gravity_only, world);
-    dt_forces_evaluate(world);
-    if (!world->accumulate_directly) dt_pool_run(world->pool, phase_gather_only, world);
+    if (world->options.nondeterministic) dt_pool_run(world->pool, phase_gravity_only, world);
+    int recorded = dt_forces_evaluate(world, world->record_stride &&
+                                                 world->step % world->record_stride == 0);
+    if (recorded < 0) return dt_fail(err, DT_ERR_INTERNAL, "contact forces: out of memory");
+    world->recorded_step = recorded > 0 ? world->step : DT_NO_RECORDS;
+    return 0;
 }

@@ -10,7 +10,7 @@ int dt_world_prepare_forces(dt_world *world, double t, dt_error *err);
 
 /* One force evaluation into the particles' force arrays without moving
 ** anything: velocity Verlet needs the forces at t = 0 before its first
-** half kick. */
-void dt_world_evaluate_initial_forces(dt_world *world);
+** half kick. Returns 0, or -1 with err set when out of memory. */
+int dt_world_evaluate_initial_forces(dt_world *world, dt_error *err);
 
 #endif

@@ -197,6 +197,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     world->rules = dt_convention_table[scene->convention];
     world->skin = scene->skin > 0 ? scene->skin : default_skin(scene);
     world->needs_rebuild = true;
+    world->recorded_step = DT_NO_RECORDS;
 
     if (!world->integrator) {
         dt_fail(err, DT_ERR_INPUT, "%s: integrator: unknown integrator", scene_file(scene));
@@ -205,15 +206,16 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     if (check_time_step(world, err) || build_params(world, err) ||
         fill_particles(world, err) || fill_walls(world, err))
         goto fail;
-    world->accumulate_directly = world->options.threads == 1 || world->options.nondeterministic;
     world->pool = dt_pool_create(world->options.threads);
     world->worker = calloc((size_t)world->options.threads, sizeof *world->worker);
-    if (!world->pool || !world->worker) {
+    world->records = calloc((size_t)world->options.threads, sizeof *world->records);
+    world->force_work = calloc((size_t)world->options.threads, sizeof *world->force_work);
+    if (!world->pool || !world->worker || !world->records || !world->force_work) {
         dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads", world->options.threads);
         goto fail;
     }
     if (dt_world_prepare_forces(world, 0.0, err)) goto fail;
-    if (world->integrator->forces_after_drift) dt_world_evaluate_initial_forces(world);
+    if (world->integrator->forces_after_drift && dt_world_evaluate_initial_forces(world, err)) goto fail;
     return world;
 fail:
     dt_world_destroy(world);
@@ -233,7 +235,21 @@ void dt_world_destroy(dt_world *world)
     free(world->walls);
     free(world->params);
     free(world->worker);
+    if (world->records)
+        for (int w = 0; w < world->options.threads; w++) {
+            free(world->records[w].pairs);
+            free(world->records[w].walls);
+        }
+    free(world->records);
+    if (world->force_work)
+        for (int w = 0; w < world->options.threads; w++) free(world->force_work[w].outgoing);
+    free(world->force_work);
     free(world);
+}
+
+void dt_world_keep_contact_records(dt_world *world, uint64_t stride)
+{
+    world->record_stride = stride;
 }
 
 uint64_t dt_world_step_index(const dt_world *world) { return world->step; }

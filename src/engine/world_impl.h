@@ -6,14 +6,16 @@
 ** The step pipeline (step.c) is:
 **   1. walls to the new time (pure function of time)
 **   2. neighbour lists rebuilt when something moved more than skin/2
-**   3. contact forces, one slot per pair (forces.c, parallel over pairs)
-**   4. gather in canonical order + integrate (gather.c, integrators/)
+**   3. contact forces, one slot per pair, and each particle's total in the
+**      canonical order (forces.c, each worker owning a range of rows)
+**   4. integrate (integrators/)
 ** with the integrator choosing where 3 sits (integrators/integrator.h).
 */
 #ifndef DT_ENGINE_WORLD_IMPL_H
 #define DT_ENGINE_WORLD_IMPL_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "demtrace/world.h"
@@ -68,6 +70,26 @@ typedef struct dt_worker_scratch {
     char pad[36];
 } dt_worker_scratch;
 
+/* One worker's canonical records of the live contacts it evaluated
+** (engine/contact_record.h), in list order: particle pairs, wall contacts. */
+typedef struct dt_contact_records {
+    unsigned char *pairs, *walls;
+    size_t pair_bytes, wall_bytes;        /* written by the last evaluation */
+    size_t pair_capacity, wall_capacity;
+    bool failed;                          /* out of memory: the records are incomplete */
+} dt_contact_records;
+
+#define DT_NO_RECORDS UINT64_MAX
+
+/* One worker's list of its outgoing pairs (forces.c: pairs of its rows
+** whose j belongs to a later worker), in list order. */
+typedef struct dt_force_work {
+    int32_t *outgoing;
+    int outgoing_count;
+    size_t outgoing_capacity;  /* bytes */
+    bool failed;               /* out of memory */
+} dt_force_work;
+
 /* Cells of side >= the largest diameter + skin, over the particles'
 ** bounding box at build time; particles in a cell are in id order. */
 typedef struct dt_neighbour_grid {
@@ -99,8 +121,6 @@ struct dt_world {
     bool has_rolling, has_eepa;
 
     dt_contact_list pp;      /* particle-particle */
-    int32_t *pp_rev_start;   /* [count + 1]: pairs in which k is j ... */
-    int32_t *pp_rev_pair;    /* ... sorted by i */
     dt_contact_list pw;      /* particle-wall */
     dt_contact_list pp_old;  /* the previous lists during a rebuild */
     dt_contact_list pw_old;
@@ -111,15 +131,28 @@ struct dt_world {
 
     struct dt_pool *pool;
     dt_worker_scratch *worker;  /* [pool size] */
-    bool accumulate_directly;   /* kernels add into the particles (one worker,
-                                ** or the non-deterministic mode): no gather */
+    dt_force_work *force_work;  /* [pool size] */
+
+    /* The force kernels keep the live contacts' canonical records on the
+    ** steps the trace will hash (dt_world_keep_contact_records), so that
+    ** hashing the contacts reads compact buffers written while the data was
+    ** in cache, instead of walking the lists again. */
+    uint64_t record_stride;          /* steps that are multiples of it; 0: never */
+    uint64_t recorded_step;          /* the step the records describe, or DT_NO_RECORDS */
+    dt_contact_records *records;     /* [pool size] */
     dt_world_stats stats;
 };
 
 /* Stage entry points (each in its own file). */
 int dt_neighbour_rebuild(dt_world *world);
 void dt_neighbour_free(dt_world *world);
-void dt_forces_evaluate(dt_world *world);
+/* Every contact's force into its slot and every particle's total force and
+** torque (forces.c). keep_records: also write the live contacts' canonical
+** records. Returns 1 when complete records were written, 0 when none, -1
+** when out of memory. */
+int dt_forces_evaluate(dt_world *world, bool keep_records);
+/* Forces restart at m g, torques at 0, for particles [begin, end). */
+void dt_gravity_only_range(dt_world *world, int begin, int end);
 void dt_walls_update(dt_world *world, double t);
 void dt_gravity_at(const dt_scene *scene, double t, double g[3]);
 

@@ -1,16 +1,21 @@
 /* Small 3-vector helpers for the kernels: plain doubles, no SIMD types, so
-** that the arithmetic the compiler emits is exactly the written order. */
+** that the arithmetic the compiler emits is exactly the written order.
+** Always inlined: the kernels that use them are large enough for the
+** compiler's own limits to stop inlining them, and a call per contact for
+** three multiplications costs more than the work. */
 #ifndef DT_MODELS_VEC3_H
 #define DT_MODELS_VEC3_H
 
 #include <math.h>
 
-static inline double dt_dot3(const double a[3], const double b[3])
+#define DT_VEC3_INLINE __attribute__((always_inline)) static inline
+
+DT_VEC3_INLINE double dt_dot3(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static inline void dt_cross3(const double a[3], const double b[3], double out[3])
+DT_VEC3_INLINE void dt_cross3(const double a[3], const double b[3], double out[3])
 {
     out[0] = a[1] * b[2] - a[2] * b[1];
     out[1] = a[2] * b[0] - a[0] * b[2];
@@ -18,7 +23,7 @@ static inline void dt_cross3(const double a[3], const double b[3], double out[3]
 }
 
 /* v minus its component along the unit vector n. */
-static inline void dt_tangential_part(const double v[3], const double n[3], double out[3])
+DT_VEC3_INLINE void dt_tangential_part(const double v[3], const double n[3], double out[3])
 {
     double along = dt_dot3(v, n);
     for (int c = 0; c < 3; c++) out[c] = v[c] - along * n[c];
@@ -26,7 +31,7 @@ static inline void dt_tangential_part(const double v[3], const double n[3], doub
 
 /* Carry a stored vector into the tangent plane of n keeping its length (the
 ** spec's `rotate`); a vector along n has no tangent direction and becomes 0. */
-static inline void dt_rotate_into_plane(double v[3], const double n[3])
+DT_VEC3_INLINE void dt_rotate_into_plane(double v[3], const double n[3])
 {
     double old2 = dt_dot3(v, v);
     if (old2 == 0.0) return;
@@ -38,7 +43,7 @@ static inline void dt_rotate_into_plane(double v[3], const double n[3])
 }
 
 /* Scale v down to length `limit` when longer; returns 1 when it did. */
-static inline int dt_limit_length(double v[3], double limit)
+DT_VEC3_INLINE int dt_limit_length(double v[3], double limit)
 {
     double len2 = dt_dot3(v, v);
     if (len2 <= limit * limit) return 0;

@@ -68,6 +68,7 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
     if (dt_probe_set_init(&probes, world, err)) return -1;
     uint64_t last = dt_scene_step_count(world->scene);
     if (control && control->stop_after_step && control->stop_after_step < last) last = control->stop_after_step;
+    dt_world_keep_contact_records(world, out->hash_stride);
     if (world->step == 0) {
         if (out->begin && out->begin(out->self, id, world, err)) return -1;
         if (time_step_event(out, world, err)) return -1;
@@ -128,6 +129,8 @@ static int fan_end(void *self, const dt_world *w, const char *status, dt_error *
 
 dt_output dt_output_fan_make(dt_output_fan *fan)
 {
-    return (dt_output){.self = fan, .begin = fan_begin, .step = fan_step, .kpi = fan_kpi,
+    uint64_t stride = 0;
+    for (int k = 0; k < fan->count && !stride; k++) stride = fan->outputs[k]->hash_stride;
+    return (dt_output){.self = fan, .hash_stride = stride, .begin = fan_begin, .step = fan_step, .kpi = fan_kpi,
                        .final_kpi = fan_final_kpi, .event = fan_event, .end = fan_end};
 }

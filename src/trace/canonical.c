@@ -3,18 +3,26 @@
 **
 ** The engine's arrays are already the canonical layout on a little-endian
 ** host (id order, IEEE-754 doubles), so positions, velocities and rotations
-** are hashed straight from them without copying. Only the live contacts are
-** gathered into a buffer, because the lists also hold non-touching pairs.
+** are hashed straight from them without copying. The live contacts are
+** hashed from the records the force kernels kept while evaluating the step
+** (engine/contact_record.h), or gathered from the lists in batches when
+** there are none (the initial state, a restored snapshot, a step the
+** kernels were not asked to keep), because the lists also hold
+** non-touching pairs.
 */
 #include "trace/canonical.h"
+
+#include "engine/pool.h"
 
 #include <stdlib.h>
 #include <string.h>
 #define XXH_STATIC_LINKING_ONLY /* XXH3_state_t on the stack */
 #include <xxhash.h>
-
-#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
-#error "demtrace's canonical bytes are little-endian; a big-endian port must byte-swap here"
+#if defined(__x86_64__)
+/* The library's run-time dispatch: XXH3_64bits_update becomes the AVX2 or
+** AVX-512 implementation where the CPU has it (the same hash values; about
+** twice the speed of the SSE2 default on the per-step state hash). */
+#include <xxh_x86dispatch.h>
 #endif
 
 int dt_bytes_reserve(dt_bytes *b, size_t capacity)
@@ -53,25 +61,7 @@ const char *dt_field_group_name(dt_field_group group)
 
 size_t dt_contact_record_size(const dt_world *world)
 {
-    size_t size = 2 * sizeof(uint32_t) + 3 * sizeof(double);
-    if (world->has_rolling) size += 3 * sizeof(double);
-    if (world->has_eepa) size += sizeof(dt_eepa_state);
-    return size;
-}
-
-static void put_contact(const dt_world *world, const dt_contact_list *list, int k,
-                        uint32_t j_tag, unsigned char *out)
-{
-    uint32_t ids[2] = {(uint32_t)list->i[k], (uint32_t)list->j[k] | j_tag};
-    memcpy(out, ids, sizeof ids);
-    out += sizeof ids;
-    memcpy(out, &list->spring[3 * k], 3 * sizeof(double));
-    out += 3 * sizeof(double);
-    if (world->has_rolling) {
-        memcpy(out, &list->rolling[3 * k], 3 * sizeof(double));
-        out += 3 * sizeof(double);
-    }
-    if (world->has_eepa) memcpy(out, &list->eepa[k], sizeof(dt_eepa_state));
+    return dt_contact_record_bytes(world->has_rolling, world->has_eepa);
 }
 
 /* The contacts group's bytes, in batches of whole records handed to `sink`
@@ -97,7 +87,8 @@ static long stream_contacts(const dt_world *world, contact_sink sink, void *cont
                 if (sink(context, batch, used)) return -1;
                 used = 0;
             }
-            put_contact(world, list, k, tags[l], batch + used);
+            dt_contact_record_put(list, k, tags[l], world->has_rolling, world->has_eepa,
+                                  batch + used);
             used += record;
             live++;
         }
@@ -123,11 +114,31 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
     return stream_contacts(world, append_sink, out);
 }
 
+/* The records the force kernels kept, when they describe this state. */
+static bool records_current(const dt_world *world)
+{
+    return world->records && world->recorded_step == world->step;
+}
+
 static uint64_t hash_contacts(const dt_world *world, long *live)
 {
     XXH3_state_t state;
     XXH3_64bits_reset(&state);
-    *live = stream_contacts(world, hash_sink, &state);
+    if (!records_current(world)) {
+        *live = stream_contacts(world, hash_sink, &state);
+        return XXH3_64bits_digest(&state);
+    }
+    int workers = dt_pool_size(world->pool);
+    size_t bytes = 0;
+    for (int w = 0; w < workers; w++) {
+        XXH3_64bits_update(&state, world->records[w].pairs, world->records[w].pair_bytes);
+        bytes += world->records[w].pair_bytes;
+    }
+    for (int w = 0; w < workers; w++) {
+        XXH3_64bits_update(&state, world->records[w].walls, world->records[w].wall_bytes);
+        bytes += world->records[w].wall_bytes;
+    }
+    *live = (long)(bytes / dt_contact_record_size(world));
     return XXH3_64bits_digest(&state);
 }
 
@@ -139,33 +150,68 @@ static uint64_t hash_arrays(const double *const *arrays, int count, size_t n)
     return XXH3_64bits_digest(&state);
 }
 
-int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
+static uint64_t hash_walls(const dt_world *world)
 {
-    const dt_particles *p = &world->particles;
-    size_t n = (size_t)p->count;
-    const double *positions[3] = {p->px, p->py, p->pz};
-    const double *velocities[3] = {p->vx, p->vy, p->vz};
-    const double *rotations[3] = {p->wx, p->wy, p->wz};
-    out->step = world->step;
-    out->group[DT_GROUP_POSITIONS] = hash_arrays(positions, 3, n);
-    out->group[DT_GROUP_VELOCITIES] = hash_arrays(velocities, 3, n);
-    out->group[DT_GROUP_ROTATIONS] = hash_arrays(rotations, 3, n);
-
     XXH3_state_t walls;
     XXH3_64bits_reset(&walls);
     for (int w = 0; w < world->wall_count; w++) {
         XXH3_64bits_update(&walls, world->walls[w].point, sizeof(double[3]));
         XXH3_64bits_update(&walls, world->walls[w].velocity, sizeof(double[3]));
     }
-    out->group[DT_GROUP_WALLS] = XXH3_64bits_digest(&walls);
+    return XXH3_64bits_digest(&walls);
+}
 
+typedef struct group_task {
+    const dt_world *world;
+    uint64_t group[DT_GROUP_COUNT];
     long live;
-    out->group[DT_GROUP_CONTACTS] = hash_contacts(world, &live);
+} group_task;
+
+static uint64_t hash_group(const dt_world *world, dt_field_group g, long *live)
+{
+    const dt_particles *p = &world->particles;
+    size_t n = (size_t)p->count;
+    const double *positions[3] = {p->px, p->py, p->pz};
+    const double *velocities[3] = {p->vx, p->vy, p->vz};
+    const double *rotations[3] = {p->wx, p->wy, p->wz};
+    switch (g) {
+    case DT_GROUP_POSITIONS: return hash_arrays(positions, 3, n);
+    case DT_GROUP_VELOCITIES: return hash_arrays(velocities, 3, n);
+    case DT_GROUP_ROTATIONS: return hash_arrays(rotations, 3, n);
+    case DT_GROUP_WALLS: return hash_walls(world);
+    case DT_GROUP_CONTACTS: return hash_contacts(world, live);
+    default: return 0;
+    }
+}
+
+/* The contacts, the largest group, on worker 0; the others spread over
+** the remaining workers (all on worker 0 when it is alone). */
+static int group_worker(dt_field_group g, int workers)
+{
+    if (workers == 1 || g == DT_GROUP_CONTACTS) return 0;
+    return 1 + (int)g % (workers - 1);
+}
+
+static void hash_groups(void *context, int worker, int workers)
+{
+    group_task *task = context;
+    for (int g = 0; g < DT_GROUP_COUNT; g++)
+        if (group_worker((dt_field_group)g, workers) == worker)
+            task->group[g] = hash_group(task->world, (dt_field_group)g, &task->live);
+}
+
+int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
+{
+    group_task task = {.world = world, .live = 0};
+    dt_pool_run(world->pool, hash_groups, &task);
+    if (task.live < 0) return -1;
+    out->step = world->step;
+    memcpy(out->group, task.group, sizeof out->group);
 
     unsigned char header[32];
-    uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)n;
+    uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)world->particles.count;
     uint64_t step = world->step;
-    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)live;
+    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)task.live;
     memcpy(header, "demtrace", 8);
     memcpy(header + 8, &version, 4);
     memcpy(header + 12, &count, 4);

@@ -30,10 +30,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "engine/contact_record.h"
 #include "engine/world_impl.h"
 
 #define DT_CANONICAL_VERSION 1u
-#define DT_CONTACT_WALL_FLAG 0x80000000u
 
 typedef enum dt_field_group {
     DT_GROUP_POSITIONS = 0,
@@ -70,8 +70,11 @@ size_t dt_contact_record_size(const dt_world *world);
 long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 
 /* Hash the world's current state. The contacts group is hashed as the
-** XXH3 stream of the same bytes dt_canonical_contacts() writes, without
-** writing them. Returns 0. */
+** XXH3 stream of the same bytes dt_canonical_contacts() writes: from the
+** records the force kernels kept for this step when there are any, from
+** the lists otherwise. With several workers the groups are hashed on
+** different workers (each group's value does not depend on which).
+** Returns 0. */
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
 
 #endif

@@ -105,6 +105,7 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
             rc = dt_trace_read_hashes(trace, r.info.id, r.snapshot_step, to, &hashes, &count, err);
     }
     uint64_t last = count ? hashes[count - 1].step : r.snapshot_step;
+    if (rc == 0) dt_world_keep_contact_records(r.world, r.info.hash_stride);
     for (size_t k = 0; rc == 0 && k < count;) {
         dt_world *w = r.world;
         if (w->step == hashes[k].step) {

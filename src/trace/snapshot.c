@@ -342,6 +342,7 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
             memcpy(arrays[a], in, n * sizeof(double));
     }
     world->step = h.step;
+    world->recorded_step = DT_NO_RECORDS;  /* the kept records describe the old state */
     world->stats = (dt_world_stats){h.neighbour_builds, h.normal_clamps, h.coulomb_slides};
     if (fill_list(world, &world->pp, true, records, h.pair_contacts, h.record_size) ||
         fill_list(world, &world->pw, false, records + (size_t)h.pair_contacts * h.record_size,

@@ -364,7 +364,8 @@ static int final_kpi(void *self, const dt_world *world, const char *name, double
 
 dt_output dt_trace_output_make(dt_trace_output *trace)
 {
-    return (dt_output){.self = trace, .begin = begin, .step = step, .kpi = kpi, .final_kpi = final_kpi,
+    uint64_t stride = trace->options.hashes ? trace->options.hash_stride : 0;
+    return (dt_output){.self = trace, .hash_stride = stride, .begin = begin, .step = step, .kpi = kpi, .final_kpi = final_kpi,
                        .event = event, .end = end};
 }
 
