@@ -136,6 +136,33 @@ typedef struct dt_drawdown_def {
     double settle_time;     /* KPIs "before opening" are sampled here */
 } dt_drawdown_def;
 
+/* The validity checks of a run (docs/robustness.md): each measures a
+** dimensionless ratio every `every` steps; above `warn` the run gets one
+** warning event (the first time), above `stop` it stops. 0 turns a level
+** off. */
+typedef struct dt_check_limits {
+    double warn, stop;
+} dt_check_limits;
+
+typedef enum dt_check_kind {
+    DT_CHECK_ENERGY = 0,  /* energy gained without a source / energy scale */
+    DT_CHECK_OVERLAP,     /* overlap / the smaller radius */
+    DT_CHECK_MOTION,      /* speed x time step / skin */
+    DT_CHECK_DOMAIN,      /* distance outside the scene's box / margin */
+    DT_CHECK_COUNT
+} dt_check_kind;
+
+typedef struct dt_validity_def {
+    dt_check_limits limits[DT_CHECK_COUNT];
+    int every;            /* the checks run at the steps that are multiples of it */
+    int energy_window;    /* steps between energy references, >= 1 */
+} dt_validity_def;
+
+/* The defaults of docs/robustness.md. */
+dt_validity_def dt_default_validity(void);
+/* "energy_growth", "overlap", "step_motion", "domain": the scene keys. */
+const char *dt_check_name(dt_check_kind kind);
+
 typedef struct dt_scene {
     char name[DT_NAME_MAX];
     char case_name[DT_NAME_MAX];  /* "" when the scene has no cases */
@@ -162,6 +189,7 @@ typedef struct dt_scene {
 
     dt_output_def output;
     dt_drawdown_def drawdown;
+    dt_validity_def validity;
 
     /* The scene as it was run: the JSON after overrides and case selection,
     ** with sorted keys and compact separators. Owned. */

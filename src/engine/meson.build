@@ -7,5 +7,6 @@ demtrace_sources += files(
   'neighbour.c',
   'forces.c',
   'step.c',
+  'validity.c',
   'world.c',
 )

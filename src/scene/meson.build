@@ -9,6 +9,7 @@ demtrace_sources += files(
   'scene_materials.c',
   'scene_particles.c',
   'scene_settings.c',
+  'scene_validity.c',
   'scene_walls.c',
   'text.c',
 )

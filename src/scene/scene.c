@@ -38,6 +38,7 @@ void dt_scene_init(dt_scene *scene)
     scene->convention = DT_CONVENTION_EDEM;
     scene->seed = 1;
     scene->output.kpi_every = 1;
+    scene->validity = dt_default_validity();
 }
 
 void dt_scene_free(dt_scene *scene)

@@ -21,8 +21,8 @@
 static const char *const top_level_keys[] = {
     "name", "description", "time_step", "duration", "integrator", "convention",
     "seed", "skin", "allow_large_time_step", "gravity", "materials",
-    "interactions", "particles", "walls", "drawdown", "output", "cases", "case",
-    NULL};
+    "interactions", "particles", "walls", "drawdown", "output", "validity", "cases",
+    "case", NULL};
 
 static const char *const case_keys[] = {"name", "description", "set", NULL};
 
@@ -207,7 +207,7 @@ typedef int (*load_step)(dt_load *l);
 static const load_step steps[] = {
     dt_load_settings,     dt_load_materials, dt_load_interactions,
     dt_load_walls,        dt_load_drawdown,  dt_load_particles,
-    dt_load_output,       dt_check_materials_in_use,
+    dt_load_output,       dt_load_validity,  dt_check_materials_in_use,
     dt_make_particles,    dt_check_output,
 };
 

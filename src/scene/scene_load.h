@@ -45,6 +45,7 @@ typedef struct dt_load {
 int dt_load_settings(dt_load *l);        /* scene_settings.c */
 int dt_load_output(dt_load *l);
 int dt_check_output(dt_load *l);         /* after the particles exist */
+int dt_load_validity(dt_load *l);        /* scene_validity.c */
 int dt_load_materials(dt_load *l);       /* scene_materials.c */
 int dt_load_interactions(dt_load *l);
 int dt_check_materials_in_use(dt_load *l);

@@ -10,6 +10,7 @@
 #include "kpi/probes.h"
 #include "tools/drawdown_kpis.h"
 #include "tools/progress.h"
+#include "tools/validity_run.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -75,12 +76,15 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
         if (out->step && out->step(out->self, world, err)) return -1;
         if (sample(out, &probes, world, err)) return -1;
     }
+    dt_run_validity validity;
+    if (dt_run_validity_start(&validity, world, out, err)) return -1;
     dt_progress progress;
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
     int rc = 0;
     uint64_t settled = world->scene->drawdown.present ? dt_drawdown_settled_step(world) : 0;
     while (world->step < last) {
         if (dt_world_step(world, err)) { rc = -1; break; }
+        if (dt_run_validity_after_step(&validity, world, out, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
         if (sample(out, &probes, world, err)) { rc = -1; break; }
         if (world->step == settled &&
@@ -93,8 +97,8 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
     dt_progress_finish(&progress);
     if (rc == 0 && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM, "end", out, err))
         rc = -1;
-    if (rc && err && err->code == DT_ERR_NUMERIC && out->event)
-        out->event(out->self, world, "blow_up", err->message, NULL);
+    if (rc) dt_run_validity_failed(&validity, world, out, err);
+    dt_run_validity_free(&validity);
     char status[1200];
     if (rc) snprintf(status, sizeof status, "failed: %s", err ? err->message : "");
     else snprintf(status, sizeof status, "completed");
@@ -126,11 +130,16 @@ static int fan_event(void *self, const dt_world *w, const char *kind, const char
 { FAN_FORWARD(event, w, kind, message, err) }
 static int fan_end(void *self, const dt_world *w, const char *status, dt_error *err)
 { FAN_FORWARD(end, w, status, err) }
+static int fan_snapshot(void *self, const dt_world *w, dt_error *err)
+{ FAN_FORWARD(snapshot, w, err) }
 
 dt_output dt_output_fan_make(dt_output_fan *fan)
 {
     uint64_t stride = 0;
+    bool snapshots = false;
     for (int k = 0; k < fan->count && !stride; k++) stride = fan->outputs[k]->hash_stride;
+    for (int k = 0; k < fan->count; k++) snapshots |= fan->outputs[k]->snapshot != NULL;
     return (dt_output){.self = fan, .hash_stride = stride, .begin = fan_begin, .step = fan_step, .kpi = fan_kpi,
-                       .final_kpi = fan_final_kpi, .event = fan_event, .end = fan_end};
+                       .final_kpi = fan_final_kpi, .event = fan_event, .end = fan_end,
+                       .snapshot = snapshots ? fan_snapshot : NULL};
 }

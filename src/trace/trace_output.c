@@ -362,11 +362,22 @@ static int final_kpi(void *self, const dt_world *world, const char *name, double
     return dt_trace_output_kpi_final(self, name, value, details, err);
 }
 
+/* Out of schedule (the last good state before a validity stop). */
+static int snapshot(void *self, const dt_world *world, dt_error *err)
+{
+    dt_trace_output *t = self;
+    if (t->failed) return dt_fail(err, DT_ERR_IO, "%s: the trace stopped after a write error",
+                                  t->store.path);
+    if (t->have_snapshot && t->last_snapshot == world->step) return 0;
+    return write_snapshot(t, world, err);
+}
+
 dt_output dt_trace_output_make(dt_trace_output *trace)
 {
     uint64_t stride = trace->options.hashes ? trace->options.hash_stride : 0;
     return (dt_output){.self = trace, .hash_stride = stride, .begin = begin, .step = step, .kpi = kpi, .final_kpi = final_kpi,
-                       .event = event, .end = end};
+                       .event = event, .end = end,
+                       .snapshot = trace->options.snapshots ? snapshot : NULL};
 }
 
 void dt_trace_output_close(dt_trace_output *t)

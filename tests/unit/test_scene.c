@@ -211,7 +211,7 @@ static void errors_unknown_keys(void)
                  "scene.json: timestep: unknown key; expected one of name, description, "
                  "time_step, duration, integrator, convention, seed, skin, "
                  "allow_large_time_step, gravity, materials, interactions, particles, "
-                 "walls, drawdown, output, cases, case");
+                 "walls, drawdown, output, validity, cases, case");
     EXPECT_ERROR(scene_with(NULL, NULL, NULL,
                             "{'material': 'glass', 'radius': 1, 'position': [0, 0, 0], 'colour': 1}"),
                  "scene.json: particles[0].colour: unknown key; expected one of material, "
@@ -234,7 +234,7 @@ static void messages_stay_one_line(void)
                  "scene.json: a?b: unknown key; expected one of name, description, "
                  "time_step, duration, integrator, convention, seed, skin, "
                  "allow_large_time_step, gravity, materials, interactions, particles, "
-                 "walls, drawdown, output, cases, case");
+                 "walls, drawdown, output, validity, cases, case");
     EXPECT_ERROR("{'name': 'A', 'time_step': 'line\\none'}",
                  "scene.json: time_step: expected a number > 0, got a string \"line?one\"");
 }
