@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(build-essential meson ninja-build pkg-config
           libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev
-          python3 python3-matplotlib)
+          python3 python3-matplotlib
+          chromium chromium-driver)  # the report's browser test (tests/cli/test_report.py)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -1,5 +1,5 @@
 /*
-** demtrace replay | resume | info | export: thin commands over the trace
+** demtrace replay | resume | info: thin commands over the trace
 ** library (include/demtrace/trace.h). Each parses its options, calls one
 ** library function and prints its result; messages come from the library.
 */
@@ -40,15 +40,6 @@ const char dt_cmd_info_usage[] =
     "\n"
     "example:\n"
     "  demtrace info a.db\n";
-
-const char dt_cmd_export_usage[] =
-    "usage: demtrace export TRACE.db --step STEP --output STATE.csv [--run N]\n"
-    "\n"
-    "Writes the state at STEP (re-executed from the snapshot at or before it)\n"
-    "as CSV: id,x,y,z,vx,vy,vz,wx,wy,wz,radius (SI units, exact doubles).\n"
-    "\n"
-    "example:\n"
-    "  demtrace export a.db --step 1200 --output a-1200.csv\n";
 
 /* Parse the common shape "CMD TRACE [options]"; 1: --help printed. */
 static int parse(const char *name, const char *usage, int argc, char **argv, const dt_arg *table,
@@ -143,35 +134,4 @@ int dt_cmd_info(int argc, char **argv)
     if (rc == 0) free(ids);
     dt_trace_close(trace);
     return rc ? dt_cli_report("info", &err) : 0;
-}
-
-int dt_cmd_export(int argc, char **argv)
-{
-    int run = 0, step = -1;
-    const char *output = NULL;
-    const dt_arg table[] = {
-        {"--run", DT_ARG_COUNT, &run, 1}, {"--step", DT_ARG_COUNT, &step, 0},
-        {"--output", DT_ARG_STRING, &output, 0},
-    };
-    const char *path = NULL;
-    dt_error err = {0};
-    int rc = parse("export", dt_cmd_export_usage, argc, argv, table, 3, &path, &err);
-    if (rc) return rc > 0 ? 0 : dt_cli_report("export", &err);
-    if (step < 0 || !output) {
-        fputs("demtrace export: expected --step STEP and --output FILE.csv; see demtrace export --help\n",
-              stderr);
-        return 2;
-    }
-    dt_trace *trace = dt_trace_open(path, &err);
-    if (!trace) return dt_cli_report("export", &err);
-    dt_scene scene;
-    dt_world *world = dt_trace_world_at(trace, run, (uint64_t)step, NULL, &scene, &err);
-    dt_trace_close(trace);
-    rc = world ? dt_trace_export_csv(world, output, &err) : -1;
-    if (rc == 0)
-        printf("%s: %d particles at step %d (t = %.9g s)\n", output, dt_world_particle_count(world),
-               step, dt_world_time(world));
-    dt_world_destroy(world);
-    dt_scene_free(&scene);
-    return rc ? dt_cli_report("export", &err) : 0;
 }

@@ -30,6 +30,9 @@ int dt_cmd_bisect(int argc, char **argv);
 int dt_cmd_diff(int argc, char **argv);
 extern const char dt_cmd_bisect_usage[], dt_cmd_diff_usage[];
 
+int dt_cmd_report(int argc, char **argv);
+extern const char dt_cmd_report_usage[];
+
 /* Print the error as "demtrace CMD: message" and return its exit status. */
 int dt_cli_report(const char *command, const dt_error *err);
 

@@ -1,0 +1,100 @@
+/*
+** demtrace export: a recorded state for other tools, as CSV (exact doubles,
+** for another code) or XML VTK (for ParaView), one step or a time series.
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/trace.h"
+#include "demtrace/vtk.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char dt_cmd_export_usage[] =
+    "usage: demtrace export TRACE.db --step STEP --output STATE.csv [--run N]\n"
+    "       demtrace export TRACE.db --step STEP --vtk STATE.vtu [--run N]\n"
+    "       demtrace export TRACE.db --vtk-series DIR [--every K] [--run N]\n"
+    "\n"
+    "Writes the state at STEP (re-executed from the snapshot at or before it).\n"
+    "  --output FILE.csv   id,x,y,z,vx,vy,vz,wx,wy,wz,radius (SI units, exact doubles)\n"
+    "  --vtk FILE.vtu      the spheres for ParaView (points with radius, velocity,\n"
+    "                      angular_velocity, contact_count) and the walls as\n"
+    "                      polygons in FILE-walls.vtp beside it\n"
+    "  --vtk-series DIR    the same every K steps (default: the run's snapshot\n"
+    "                      interval) and at the last step, with DIR/series.pvd\n"
+    "                      to open in ParaView as one time series\n"
+    "Infinite planes are drawn as squares covering the state's extent\n"
+    "(docs/figures.md).\n"
+    "\n"
+    "examples:\n"
+    "  demtrace export a.db --step 1200 --output a-1200.csv\n"
+    "  demtrace export D-drawdown-reduced.db --vtk-series vtk --every 5000\n";
+
+/* FILE.vtu -> FILE-walls.vtp (any other name: NAME-walls.vtp) */
+static void walls_path(const char *vtu, char *out, size_t size)
+{
+    size_t n = strlen(vtu);
+    if (n > 4 && strcmp(vtu + n - 4, ".vtu") == 0) n -= 4;
+    snprintf(out, size, "%.*s-walls.vtp", (int)n, vtu);
+}
+
+static int one_step(dt_trace *trace, int run, int step, const char *csv, const char *vtu, dt_error *err)
+{
+    dt_scene scene;
+    dt_world *world = dt_trace_world_at(trace, run, (uint64_t)step, NULL, &scene, err);
+    if (!world) return -1;
+    char walls[4096];
+    int rc = 0;
+    if (csv) {
+        rc = dt_trace_export_csv(world, csv, err);
+    } else {
+        walls_path(vtu, walls, sizeof walls);
+        rc = dt_vtk_write_particles(world, vtu, err);
+        if (rc == 0) rc = dt_vtk_write_walls(world, walls, err);
+    }
+    if (rc == 0)
+        printf("%s: %d particles at step %d (t = %.9g s)%s%s\n", csv ? csv : vtu, dt_world_particle_count(world),
+               step, dt_world_time(world), csv ? "" : "; walls in ", csv ? "" : walls);
+    dt_world_destroy(world);
+    dt_scene_free(&scene);
+    return rc;
+}
+
+int dt_cmd_export(int argc, char **argv)
+{
+    int run = 0, step = -1, every = 0;
+    const char *csv = NULL, *vtu = NULL, *series = NULL;
+    const dt_arg table[] = {
+        {"--run", DT_ARG_COUNT, &run, 1},           {"--step", DT_ARG_COUNT, &step, 0},
+        {"--output", DT_ARG_STRING, &csv, 0},       {"--vtk", DT_ARG_STRING, &vtu, 0},
+        {"--vtk-series", DT_ARG_STRING, &series, 0}, {"--every", DT_ARG_COUNT, &every, 1},
+    };
+    const char *positional[1];
+    int positional_count;
+    dt_error err = {0};
+    int parsed = dt_args_parse("export", dt_cmd_export_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("export", &err);
+    int outputs = (csv != NULL) + (vtu != NULL) + (series != NULL);
+    if (positional_count != 1 || outputs != 1 || (series ? step >= 0 : step < 0) || (every && !series)) {
+        fputs("demtrace export: expected a trace and one of --step STEP --output FILE.csv, --step STEP --vtk "
+              "FILE.vtu, or --vtk-series DIR [--every K]; see demtrace export --help\n", stderr);
+        return 2;
+    }
+    dt_trace *trace = dt_trace_open(positional[0], &err);
+    if (!trace) return dt_cli_report("export", &err);
+    int rc;
+    if (series) {
+        dt_vtk_series_report report;
+        rc = dt_vtk_write_series(trace, run, (uint64_t)every, series, &report, &err);
+        if (rc == 0)
+            printf("%s/series.pvd: %d states, steps %llu to %llu every %llu\n", series, report.steps,
+                   (unsigned long long)report.first, (unsigned long long)report.last,
+                   (unsigned long long)report.every);
+    } else {
+        rc = one_step(trace, run, step, csv, vtu, &err);
+    }
+    dt_trace_close(trace);
+    return rc ? dt_cli_report("export", &err) : 0;
+}

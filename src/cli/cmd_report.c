@@ -1,0 +1,108 @@
+/*
+** demtrace report: one self-contained HTML page of a trace, drawn by the
+** Python figures package (scripts/figures, docs/figures.md) so that the
+** docs' figures and the report's are one code base.
+**
+** The command checks the trace itself (the library's messages name the
+** file), finds the package and the interpreter, and runs
+**   PYTHON -m figures report TRACE --output OUT --demtrace THIS-BINARY
+** with PYTHONPATH set to the scripts folder. The folder is the source's
+** scripts/ as configured at build time (DT_SCRIPTS_DIR, src/cli/meson.build), or $DEMTRACE_SCRIPTS;
+** the interpreter /usr/bin/python3 (Debian's, with python3-matplotlib), or
+** $DEMTRACE_PYTHON.
+*/
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "demtrace/trace.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+const char dt_cmd_report_usage[] =
+    "usage: demtrace report TRACE.db [--output REPORT.html]\n"
+    "\n"
+    "Writes one self-contained HTML page (figures embedded as PNG) with the\n"
+    "runs' identity, their final KPIs side by side, the figures that apply\n"
+    "(collisions, rolling, draw-down side view, audit spread, KPI series) and\n"
+    "any report a tool stored in the trace. Needs /usr/bin/python3 with\n"
+    "python3-matplotlib (bash scripts/setup.sh); $DEMTRACE_PYTHON and\n"
+    "$DEMTRACE_SCRIPTS override the interpreter and the scripts folder.\n"
+    "Default output: report.html.\n"
+    "\n"
+    "example:\n"
+    "  demtrace report out/audit-reduced.db --output audit.html\n";
+
+static const char *env_or(const char *name, const char *fallback)
+{
+    const char *value = getenv(name);
+    return value && value[0] ? value : fallback;
+}
+
+/* Run the interpreter; returns its exit status, or 2 when it could not run. */
+static int run_python(const char *python, const char *scripts, char *const argv[])
+{
+    fflush(stdout);
+    pid_t child = fork();
+    if (child < 0) {
+        fprintf(stderr, "demtrace report: cannot start %s: %s\n", python, strerror(errno));
+        return 2;
+    }
+    if (child == 0) {
+        setenv("PYTHONPATH", scripts, 1);
+        setenv("MPLBACKEND", "Agg", 1);
+        execv(python, argv);
+        fprintf(stderr, "demtrace report: %s: cannot run it: %s; install python3 (bash scripts/setup.sh) or set "
+                "DEMTRACE_PYTHON\n", python, strerror(errno));
+        _exit(2);
+    }
+    int status;
+    while (waitpid(child, &status, 0) < 0)
+        if (errno != EINTR) return 2;
+    if (WIFEXITED(status)) return WEXITSTATUS(status) ? 2 : 0;
+    fprintf(stderr, "demtrace report: %s was killed by signal %d\n", python, WTERMSIG(status));
+    return 2;
+}
+
+int dt_cmd_report(int argc, char **argv)
+{
+    const char *output = "report.html";
+    const dt_arg table[] = {{"--output", DT_ARG_STRING, &output, 0}};
+    const char *positional[1];
+    int positional_count;
+    dt_error err = {0};
+    int parsed = dt_args_parse("report", dt_cmd_report_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
+                               &positional_count, &err);
+    if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("report", &err);
+    if (positional_count != 1) {
+        fputs("demtrace report: expected a trace file; see demtrace report --help\n", stderr);
+        return 2;
+    }
+    dt_trace *trace = dt_trace_open(positional[0], &err);
+    if (!trace) return dt_cli_report("report", &err);
+    dt_trace_close(trace);
+
+    const char *scripts = env_or("DEMTRACE_SCRIPTS", DT_SCRIPTS_DIR);
+    const char *python = env_or("DEMTRACE_PYTHON", "/usr/bin/python3");
+    char package[PATH_MAX], self[PATH_MAX];
+    snprintf(package, sizeof package, "%s/figures/report.py", scripts);
+    if (access(package, R_OK) != 0) {
+        fprintf(stderr, "demtrace report: %s: not found; set DEMTRACE_SCRIPTS to the scripts folder of the "
+                "demtrace source\n", package);
+        return 2;
+    }
+    if (access(python, X_OK) != 0) {
+        fprintf(stderr, "demtrace report: %s: not found; install python3 and python3-matplotlib "
+                "(bash scripts/setup.sh) or set DEMTRACE_PYTHON\n", python);
+        return 2;
+    }
+    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    self[n > 0 ? n : 0] = '\0';
+    char *args[] = {(char *)python, "-m", "figures", "report", (char *)positional[0], "--output", (char *)output,
+                    n > 0 ? "--demtrace" : NULL, self, NULL};
+    return run_python(python, scripts, args);
+}
