@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(build-essential meson ninja-build pkg-config
           libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev
           python3 python3-matplotlib
+          liggghts lammps  # the peers of scripts/peer/run-peer.py and tests/cli/test_peer.py
           chromium chromium-driver)  # the report's browser test (tests/cli/test_report.py)
 missing=()
 for p in "${packages[@]}"; do

@@ -29,6 +29,10 @@ extern const char dt_cmd_run_usage[], dt_cmd_replay_usage[], dt_cmd_resume_usage
 int dt_cmd_bisect(int argc, char **argv);
 int dt_cmd_diff(int argc, char **argv);
 extern const char dt_cmd_bisect_usage[], dt_cmd_diff_usage[];
+int dt_cmd_convert(int argc, char **argv);
+int dt_cmd_deck(int argc, char **argv);
+int dt_cmd_import(int argc, char **argv);
+extern const char dt_cmd_convert_usage[], dt_cmd_deck_usage[], dt_cmd_import_usage[];
 
 int dt_cmd_report(int argc, char **argv);
 extern const char dt_cmd_report_usage[];

@@ -22,6 +22,12 @@ static const dt_command commands[] = {
     {"diff", "a run against a golden trace: bits, KPIs, tolerances", dt_cmd_diff_usage, dt_cmd_diff},
     {"positions", "a scene's initial positions as a file another code can read", dt_cmd_positions_usage,
      dt_cmd_positions},
+    {"convert", "a material/interaction card from one convention to another", dt_cmd_convert_usage,
+     dt_cmd_convert},
+    {"deck", "a scene as a LIGGGHTS or LAMMPS input deck with its initial positions", dt_cmd_deck_usage,
+     dt_cmd_deck},
+    {"import", "a LIGGGHTS/LAMMPS dump as a positions file or a time series", dt_cmd_import_usage,
+     dt_cmd_import},
 };
 
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))

@@ -4,5 +4,7 @@ demtrace_sources += files('vtk_export.c', 'vtk_series.c')
 # bisect, diff, golden tolerances, perturbations (docs/bisect.md)
 demtrace_sources += files('perturb.c', 'rerun.c', 'state_diff.c', 'bisect.c', 'tolerance.c',
   'bisect_report.c', 'golden.c', 'diff.c', 'diff_report.c')
+# conventions, peer decks and dumps (docs/peers.md)
+demtrace_sources += files('convert.c', 'deck.c', 'deck_codes.c', 'dump_read.c')
 # validity checks in the run loop (docs/robustness.md)
 demtrace_sources += files('validity_run.c')

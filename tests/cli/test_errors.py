@@ -77,7 +77,7 @@ def test_bad_cli_arguments(tmp):
            'c.json: cases: unknown case "nope"; defined: mu_r0, mu_r0.1, mu_r0.2')
     expect(tmp, ["run", "missing.json"], "missing.json: cannot open: No such file or directory")
     expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info export report kpi audit bisect diff positions '
-           '(demtrace --help lists them)')
+           'convert deck import (demtrace --help lists them)')
 
 
 def test_help_has_an_example(tmp):

@@ -1,0 +1,278 @@
+"""demtrace against its peers (issue 8; docs/peers.md): convert's round trip
+and its scene-A equality, the decks (they run in LIGGGHTS and LAMMPS when
+installed; scripts/setup.sh installs both), their refusals, and the dump
+importer with its messages. Each test takes seconds."""
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+
+from clitest import DEMTRACE, main, read_csv, report, run, scene
+
+SQRT_5_6 = math.sqrt(5.0 / 6.0)
+
+
+def beta_of(e):
+    return -math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)
+
+
+def scene_a_card(tmp, restitution):
+    """Scene A's materials and interactions, as the case hertz-eE sets them."""
+    a = json.load(open(scene("A-normal-collision.json")))
+    a["interactions"][0]["restitution"] = restitution
+    path = os.path.join(tmp, "card.json")
+    json.dump({"materials": a["materials"], "interactions": a["interactions"]}, open(path, "w"))
+    return path
+
+
+def convert(tmp, card, source, target, name):
+    out = os.path.join(tmp, name)
+    _, stdout, _ = run("convert", card, "--from", source, "--to", target, "--output", out)
+    return json.load(open(out)), stdout
+
+
+def test_convert_round_trip(tmp):
+    card = scene_a_card(tmp, 0.1)
+    pfc, why = convert(tmp, card, "edem", "pfc", "pfc.json")
+    beta = beta_of(0.1)
+    for key in ("beta_normal", "beta_tangential"):
+        got = pfc["interactions"][0][key]
+        assert abs(got - beta * SQRT_5_6) <= 1e-15 * beta, (key, got)
+    assert pfc["convention"] == "pfc"
+    assert "beta_n: 0.591155 (beta(e), edem, c = sqrt(5/6)) -> 0.539648 (pfc, c = 1)" in why, why
+    assert "clamp: edem clamps the total Hertz-Mindlin normal force at >= 0, pfc does not" in why, why
+    back, _ = convert(tmp, os.path.join(tmp, "pfc.json"), "pfc", "edem", "edem.json")
+    for key in ("beta_normal", "beta_tangential"):
+        got = back["interactions"][0][key]
+        assert abs(got - beta) <= 1e-15 * beta, (key, got, beta)
+    assert back["materials"] == json.load(open(card))["materials"]
+    report(f"edem -> pfc -> edem: beta {back['interactions'][0]['beta_normal']!r} against beta(0.1) = {beta!r}")
+
+
+def test_convert_explains_what_does_not_convert(tmp):
+    card = scene_a_card(tmp, 0.1)
+    _, why = convert(tmp, card, "edem", "liggghts", "l.json")
+    assert "beta_n: 0.591155 (beta(e)) kept: edem and liggghts both use c = sqrt(5/6)" in why, why
+    assert "Coulomb limit: edem limits the spring to mu_s F_n^elastic, damping on top, liggghts limits the " \
+           "spring to mu_s |F_n| with F_n including damping" in why, why
+    assert "tangential history: edem keeps a force, liggghts a displacement" in why, why
+
+
+def first_clamp(series):
+    """The first sample where edem's clamp holds the total force at 0 in contact."""
+    for k, (fn, fe) in enumerate(zip(series["contact.normal_force"], series["contact.normal_elastic_force"])):
+        if fn == 0.0 and fe > 0.0:
+            return k
+    return None
+
+
+def test_converted_pfc_card_reproduces_edem_forces(tmp):
+    """Scene A, e = 0.1: the pfc run with the converted card has the edem
+    run's forces to 1e-12 relative until edem's clamp acts (which no pfc
+    parameter reproduces); e = 1 agrees over the whole run."""
+    for case, e in (("hertz-e0.1", 0.1), ("hertz-e1", 1.0)):
+        card = scene_a_card(tmp, e)
+        pfc, _ = convert(tmp, card, "edem", "pfc", f"pfc-{case}.json")
+        edem_csv, pfc_csv = os.path.join(tmp, f"edem-{case}.csv"), os.path.join(tmp, f"pfc-{case}.csv")
+        run("run", scene("A-normal-collision.json"), "--case", case, "--no-trace", "--quiet", "--csv", edem_csv)
+        run("run", scene("A-normal-collision.json"), "--case", case, "--no-trace", "--quiet", "--csv", pfc_csv,
+            "--set", "convention=pfc", "--set", "interactions=" + json.dumps(pfc["interactions"]))
+        a, b = read_csv(edem_csv), read_csv(pfc_csv)
+        clamp = first_clamp(a)
+        end = clamp if clamp is not None else len(a["step"])
+        if e < 1:
+            assert clamp is not None and clamp > 10, clamp  # the clamp is real in this case
+            assert a["contact.normal_force"][clamp] != b["contact.normal_force"][clamp]
+        worst = 0.0
+        for key in ("contact.normal_force", "contact.normal_elastic_force", "contact.overlap_ratio",
+                    "particle[0].vx", "particle[1].vx"):
+            for x, y in zip(a[key][:end], b[key][:end]):
+                scale = max(abs(x), abs(y))
+                if scale > 0:
+                    worst = max(worst, abs(x - y) / scale)
+        assert worst <= 1e-12, worst
+        report(f"{case}: {end} samples agree to {worst:.3g} relative"
+               + (f"; edem clamps from step {int(a['step'][clamp])}" if clamp is not None else ""))
+
+
+def test_convert_errors(tmp):
+    card = os.path.join(tmp, "card.json")
+    cases = [
+        ({"convention": "pfc", "interactions": []}, "card.json: convention: the card says pfc; expected edem (--from)"),
+        ({"interactions": [], "time_step": 1},
+         "card.json: time_step: unknown key; expected one of convention, materials, interactions"),
+        ({"materials": {}}, "card.json: interactions: missing required key; expected an array of interactions"),
+        ({"interactions": [{"materials": ["a", "a"], "model": "hertz_mindlin", "restitution": 2, "friction": 0}]},
+         "card.json: interactions[0].restitution: expected a number in (0, 1], got 2"),
+    ]
+    for text, message in cases:
+        json.dump(text, open(card, "w"))
+        status, _, stderr = run("convert", "card.json", "--from", "edem", "--to", "pfc", check=False, cwd=tmp)
+        assert status == 2 and stderr.strip() == message, (status, stderr)
+    status, _, stderr = run("convert", card, "--from", "edem", "--to", "yade", check=False)
+    assert stderr.strip() == 'demtrace convert: --to: expected one of edem, pfc, liggghts, got "yade"', stderr
+
+
+def peer(program):
+    if shutil.which(program):
+        return True
+    report(f"skipped: {program} is not installed (scripts/setup.sh installs it)")
+    return False
+
+
+def run_peer(program, folder, deck="in.deck"):
+    proc = subprocess.run([program, "-in", deck, "-log", "none", "-echo", "none"], cwd=folder,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "Loop time" in proc.stdout, (proc.stdout + proc.stderr)[-2000:]
+
+
+def deck(tmp, scene_file, code, case=None, *sets):
+    folder = os.path.join(tmp, f"{code}-{case or 'scene'}")
+    args = ["deck", scene(scene_file), "--code", code, "--output", folder]
+    if case:
+        args += ["--case", case]
+    for s in sets:
+        args += ["--set", s]
+    run(*args)
+    return folder
+
+
+def peak_force(tmp, folder, code):
+    series_csv = os.path.join(tmp, f"{code}.csv")
+    run("import", os.path.join(folder, "out.dump"), "--code", code, "--csv", series_csv)
+    return max(-f for f in read_csv(series_csv)["particle[0].fx"])
+
+
+def demtrace_peak(tmp, case, convention, *sets):
+    out = os.path.join(tmp, f"a-{convention}.csv")
+    args = ["run", scene("A-normal-collision.json"), "--case", case, "--set", f"convention={convention}",
+            "--no-trace", "--quiet", "--csv", out]
+    for s in sets:
+        args += ["--set", s]
+    run(*args)
+    return max(read_csv(out)["contact.normal_force"])
+
+
+def test_liggghts_deck_runs_and_agrees(tmp):
+    """Scene A, e = 0.1, in LIGGGHTS: the peak force of the dump agrees with
+    demtrace's liggghts convention to 1e-12 (measured: 1e-16)."""
+    if not peer("liggghts"):
+        return
+    folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1")
+    text = open(os.path.join(folder, "in.deck")).read()
+    assert "pair_style gran model hertz tangential history\n" in text, text
+    run_peer("liggghts", folder)
+    theirs, ours = peak_force(tmp, folder, "liggghts"), demtrace_peak(tmp, "hertz-e0.1", "liggghts")
+    assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
+    report(f"peak normal force: LIGGGHTS {theirs!r} N, demtrace liggghts {ours!r} N")
+
+
+def test_lammps_deck_runs_and_agrees(tmp):
+    """Scene A at e = 0.5 in LAMMPS (damping tsuji with alpha = sqrt(5) beta)."""
+    if not peer("lmp"):
+        return
+    folder = deck(tmp, "A-normal-collision.json", "lammps", "hertz-e1", "interactions[0].restitution=0.5")
+    text = open(os.path.join(folder, "in.deck")).read()
+    assert re.search(r"pair_coeff \* \* hertz/material 13000000 0\.\d+ 0\.29999999999999999 tangential mindlin "
+                     r"NULL 0\.\d+ 0\.10000000000000001 damping tsuji\n", text), text
+    run_peer("lmp", folder)
+    theirs = peak_force(tmp, folder, "lammps")
+    ours = demtrace_peak(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")
+    assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
+    report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
+
+
+def test_drawdown_deck_parses_in_liggghts(tmp):
+    """The draw-down deck (primitive walls, STL slides, fix move/mesh, three
+    run chunks) runs a few steps of each chunk."""
+    if not peer("liggghts"):
+        return
+    folder = deck(tmp, "D-drawdown-reduced.json", "liggghts")
+    text = open(os.path.join(folder, "in.deck")).read()
+    assert "fix move_slide_left all move/mesh mesh slide_left linear -0.20000000000000001 0 0\n" in text, text
+    assert re.findall(r"^run (\d+)$", text, re.M) == ["25000", "12500", "42500"], text
+    short = re.sub(r"^run \d+$", "run 5", text, flags=re.M)
+    open(os.path.join(folder, "short.deck"), "w").write(short)
+    run_peer("liggghts", folder, "short.deck")
+    positions = os.path.join(tmp, "d.csv")
+    _, stdout, _ = run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--output", positions)
+    assert stdout.strip() == f"{positions}: 1750 particles of step 0", stdout
+
+
+def test_deck_refusals(tmp):
+    out = os.path.join(tmp, "deck")
+    a, d = scene("A-normal-collision.json"), scene("D-drawdown-reduced.json")
+    cases = [
+        ([a, "--case", "eepa-e0.1", "--code", "liggghts"],
+         f"{a}: interactions[0] is EEPA, which has no counterpart in LIGGGHTS 3.8 or LAMMPS (Debian); "
+         "expected hertz_mindlin"),
+        ([a, "--case", "hertz-e0.01", "--code", "liggghts"],
+         f"{a}: the sphere-sphere restitution 0.01 is outside LIGGGHTS 3.8's range (0.05, 1]; expected e > 0.05"),
+        ([a, "--case", "hertz-e0.1", "--code", "lammps"],
+         f"{a}: interactions: beta 0.591155 needs a Tsuji alpha of sqrt(5) beta = 1.32186, above alpha(e = 0) = "
+         "1.2728, the most LAMMPS' damping tsuji gives; no damping of LAMMPS 2021 reproduces it (expected beta <= "
+         "0.569213, e >= 0.113612)"),
+        ([d, "--code", "lammps"],
+         f"{d}: 2 materials; the LAMMPS deck takes one material for particles and walls (pair_coeff mixing of "
+         "hertz/material is not mapped), expected one"),
+        ([a, "--case", "hertz-e1", "--code", "cfdem"], 'demtrace deck: --code: expected liggghts or lammps, got "cfdem"'),
+    ]
+    for args, message in cases:
+        status, _, stderr = run("deck", *args, "--output", out, check=False)
+        assert status == 2 and stderr.strip() == message, (status, stderr)
+
+
+DUMP_HEAD = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n" \
+            "ITEM: ATOMS id type radius x y z\n"
+
+
+def test_import_positions(tmp):
+    dump = os.path.join(tmp, "a.dump")
+    open(dump, "w").write(DUMP_HEAD.format(n=2) + "2 1 0.5 1 2 3\n1 1 0.25 -1 -2.5e-1 -3\n"
+                          + DUMP_HEAD.replace("\n0\n", "\n100\n", 1).format(n=2) + "1 1 0.25 7 8 9\n2 1 0.5 4 5 6\n")
+    out = os.path.join(tmp, "p.csv")
+    _, stdout, _ = run("import", dump, "--code", "lammps", "--output", out, "--step", "0")
+    assert stdout.strip() == f"{out}: 2 particles of step 0", stdout
+    rows = [line for line in open(out).read().splitlines() if not line.startswith("#")]
+    assert rows == ["-1,-0.25,-3,0.25", "1,2,3,0.5"], rows
+    run("import", dump, "--code", "lammps", "--output", out)  # the last snapshot
+    rows = [line for line in open(out).read().splitlines() if not line.startswith("#")]
+    assert rows == ["7,8,9,0.25", "4,5,6,0.5"], rows
+
+
+def test_import_errors(tmp):
+    head = DUMP_HEAD.format(n=2)
+    cases = [
+        ("ITEM: TIMESTEP\nx\n", "a.dump:2: expected the step number (a whole number >= 0), got \"x\""),
+        ("", "a.dump: expected a snapshot (\"ITEM: TIMESTEP\"), got an empty file"),
+        ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX\n",
+         "a.dump:5: expected \"ITEM: BOX BOUNDS\", got \"ITEM: BOX\""),
+        (head + "1 1 0.5 1 2 3\n1 1 0.25 -1 -2\n", "a.dump:11: expected 6 numbers (id type ...), got \"1 1 0.25 -1 -2\""),
+        (head + "1 1 0.5 1 2 3\n", "a.dump:11: expected 2 atoms in step 0, got the end of the file after 1"),
+        (head + "1 1 0.5 nan 2 3\n2 1 0.5 1 2 3\n",
+         "a.dump:10: expected a finite number in column 4 (x), got \"1 1 0.5 nan 2 3\""),
+        (head + "1 1 0.5 1 2 3\n1 1 0.5 1 2 3\n", "a.dump:11: atom id 1 appears twice in step 0"),
+        (head.replace("radius x", "x") + "1 1 1 2 3\n2 1 1 2 3\n".replace("1 1 1", "1 1 1"),
+         "a.dump: the dump has no column \"radius\"; expected id, x, y, z and radius (dump custom ... id type "
+         "radius x y z)"),
+        (head + "1 1 0.5 1 2 3\n2 1 0.5 1 2 3\n" + head.replace("radius ", ""),
+         "a.dump:20: expected the same columns as the first snapshot (line 9)"),
+        ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0\n",
+         "a.dump:7: expected a box bound: 2 numbers lo hi (3 with a tilt), got \"0\""),
+    ]
+    dump = os.path.join(tmp, "a.dump")
+    for text, message in cases:
+        open(dump, "w").write(text)
+        status, _, stderr = run("import", "a.dump", "--code", "liggghts", "--output", "p.csv", check=False, cwd=tmp)
+        assert status == 2 and stderr.strip() == message, (text, stderr)
+    open(dump, "w").write(head + "1 1 0.5 1 2 3\n2 1 0.5 1 2 3\n")
+    status, _, stderr = run("import", "a.dump", "--code", "liggghts", "--output", "p.csv", "--step", "7",
+                            check=False, cwd=tmp)
+    assert stderr.strip() == "a.dump: no snapshot of step 7; expected a step the dump holds (1 snapshots, steps 0 " \
+                             "to 0)", stderr
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(globals()))
