@@ -24,6 +24,11 @@ deps = [
 
 inc = include_directories('include', 'src')
 
+# -Dfuzz=true (clang): libFuzzer's coverage in every object (tests/fuzz).
+if get_option('fuzz')
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
+endif
+
 # Each source folder appends its files here; the library is one archive.
 demtrace_sources = []
 subdir('src/engine')

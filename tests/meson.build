@@ -7,3 +7,4 @@ test_env = ['DEMTRACE=' + demtrace_exe.full_path(),
             'DEMTRACE_SOURCE=' + meson.project_source_root()]
 subdir('unit')
 subdir('cli')
+subdir('fuzz')

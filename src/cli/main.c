@@ -18,6 +18,8 @@ static const dt_command commands[] = {
     {"kpi", "the draw-down's measurements of a trace step or a positions file", dt_cmd_kpi_usage, dt_cmd_kpi},
     {"audit", "a scene at several thread counts, both modes: hash agreement, KPI spread, cost",
      dt_cmd_audit_usage, dt_cmd_audit},
+    {"tradeoff", "a scene at several time steps, integrators, skins, tracing: wall time and KPI error",
+     dt_cmd_tradeoff_usage, dt_cmd_tradeoff},
     {"bisect", "the first step where two runs differ, and what differs", dt_cmd_bisect_usage, dt_cmd_bisect},
     {"diff", "a run against a golden trace: bits, KPIs, tolerances", dt_cmd_diff_usage, dt_cmd_diff},
     {"positions", "a scene's initial positions as a file another code can read", dt_cmd_positions_usage,

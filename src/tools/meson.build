@@ -1,4 +1,6 @@
 demtrace_sources += files('run.c', 'progress.c', 'csv_output.c', 'drawdown_kpis.c', 'audit.c')
+# the speed-accuracy study (docs/tradeoff.md)
+demtrace_sources += files('tradeoff.c')
 # VTK export for ParaView (docs/figures.md)
 demtrace_sources += files('vtk_export.c', 'vtk_series.c')
 # bisect, diff, golden tolerances, perturbations (docs/bisect.md)

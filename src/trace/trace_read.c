@@ -165,6 +165,11 @@ int dt_store_read_run(dt_store *s, int64_t run, dt_trace_run_info *out, dt_error
         out->convention = (dt_convention)convention;
     }
     sqlite3_finalize(st);
+    /* resolve_run counted the run, yet no row has its id: a damaged table
+    ** (a runs.id that is not the rowid, so NULL) */
+    if (row == 0)
+        dt_fail(err, DT_ERR_TRACE, "%s: run %lld: no row of table runs has this id; the trace is damaged",
+                s->path, (long long)run);
     if (row <= 0) {
         dt_trace_run_info_free(out);
         return -1;
