@@ -85,7 +85,11 @@ static void killed_runs_resume_to_the_same_hashes(void)
 
     uint64_t rng = 20240611;
     int resumed = 0, without_snapshot = 0;
-    for (int attempt = 0; attempt < 5; attempt++) {
+    /* Five kills at least; more (up to 16) until two landed after a snapshot
+    ** and before the end: on a loaded machine the child's pace differs from
+    ** the uninterrupted run's, and a kill can land before the first snapshot
+    ** or after the last step. */
+    for (int attempt = 0; attempt < 16 && (attempt < 5 || resumed < 2); attempt++) {
         /* the first moment is before the child can have written anything
         ** much; the others anywhere in the run */
         double ms = attempt == 0 ? 1.0 : run_ms * (0.05 + 0.65 * (double)(next_random(&rng) >> 11) * 0x1.0p-53);
