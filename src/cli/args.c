@@ -85,7 +85,9 @@ int dt_args_parse(const char *command, const char *usage, int argc, char **argv,
     return 0;
 }
 
-int dt_parse_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err)
+/* "PATH=VALUE" of a --set into an override; `path` (of `size` bytes) holds
+** the path's copy. */
+static int parse_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err)
 {
     const char *equals = strchr(text, '=');
     if (!equals || equals == text)
@@ -97,4 +99,22 @@ int dt_parse_override(const char *text, char *path, size_t size, dt_override *ou
     out->path = path;
     out->value = equals + 1;
     return 0;
+}
+
+int dt_parse_overrides(const dt_arg_list *sets, dt_override_set *out, dt_error *err)
+{
+    out->count = 0;
+    for (int k = 0; k < sets->count; k++) {
+        if (parse_override(sets->items[k], out->paths[k], sizeof out->paths[k], &out->items[k], err)) return -1;
+        out->count++;
+    }
+    return 0;
+}
+
+void dt_default_trace_name(const char *scene_path, const char *suffix, char *out, size_t size)
+{
+    const char *base = strrchr(scene_path, '/');
+    base = base ? base + 1 : scene_path;
+    const char *dot = strrchr(base, '.');
+    snprintf(out, size, "%.*s%s", (int)(dot ? dot - base : (long)strlen(base)), base, suffix);
 }

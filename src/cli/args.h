@@ -43,8 +43,20 @@ int dt_args_parse(const char *command, const char *usage, int argc, char **argv,
 /* A table and its length, for dt_args_parse. */
 #define DT_ARG_TABLE(t) (t), (int)(sizeof(t) / sizeof((t)[0]))
 
-/* "PATH=VALUE" of a --set into an override; `path` (of `size` bytes) holds
-** the path's copy. */
-int dt_parse_override(const char *text, char *path, size_t size, dt_override *out, dt_error *err);
+/* The overrides of the --set items; each override's path points into
+** `paths`, so the set must outlive the overrides' use. */
+typedef struct dt_override_set {
+    dt_override items[DT_ARG_LIST_MAX];
+    char paths[DT_ARG_LIST_MAX][256];
+    int count;
+} dt_override_set;
+
+/* Each "PATH=VALUE" of `sets` into out->items[]; -1 with err at the first
+** malformed item. */
+int dt_parse_overrides(const dt_arg_list *sets, dt_override_set *out, dt_error *err);
+
+/* The default trace file of a scene: its file name without directory and
+** extension, then `suffix` ("scenes/a.json", "-audit.db" -> "a-audit.db"). */
+void dt_default_trace_name(const char *scene_path, const char *suffix, char *out, size_t size);
 
 #endif

@@ -92,20 +92,13 @@ int dt_cmd_audit(int argc, char **argv)
     dt_audit_options o = {.scene_path = positional[0], .case_name = case_name, .repeat = repeat,
                           .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride};
     if (parse_threads(threads, &o, &err) || parse_modes(modes, &o, &err)) return dt_cli_report("audit", &err);
-    dt_override overrides[DT_ARG_LIST_MAX];
-    char paths[DT_ARG_LIST_MAX][256];
-    for (int k = 0; k < sets.count; k++)
-        if (dt_parse_override(sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
-            return dt_cli_report("audit", &err);
-    o.overrides = overrides;
-    o.override_count = sets.count;
+    dt_override_set overrides;
+    if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("audit", &err);
+    o.overrides = overrides.items;
+    o.override_count = overrides.count;
     char default_trace[512];
     if (!trace) {
-        const char *base = strrchr(positional[0], '/');
-        base = base ? base + 1 : positional[0];
-        const char *dot = strrchr(base, '.');
-        snprintf(default_trace, sizeof default_trace, "%.*s-audit.db", (int)(dot ? dot - base : (long)strlen(base)),
-                 base);
+        dt_default_trace_name(positional[0], "-audit.db", default_trace, sizeof default_trace);
         trace = default_trace;
     }
     o.trace_path = trace;

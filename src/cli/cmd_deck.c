@@ -51,18 +51,15 @@ int dt_cmd_deck(int argc, char **argv)
         fprintf(stderr, "demtrace deck: --code: expected liggghts or lammps, got \"%s\"\n", code_name);
         return 2;
     }
-    dt_override overrides[DT_ARG_LIST_MAX];
-    char paths[DT_ARG_LIST_MAX][256];
-    for (int k = 0; k < sets.count; k++)
-        if (dt_parse_override(sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
-            return dt_cli_report("deck", &err);
+    dt_override_set overrides;
+    if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("deck", &err);
     if (mkdir(output, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "demtrace deck: %s: cannot create: %s\n", output, strerror(errno));
         return 2;
     }
     dt_scene scene;
     dt_scene_init(&scene);
-    int rc = dt_scene_load(positional[0], overrides, sets.count, case_name, &scene, &err);
+    int rc = dt_scene_load(positional[0], overrides.items, overrides.count, case_name, &scene, &err);
     if (rc == 0) rc = dt_deck_write(&scene, (dt_peer_code)code, output, &err);
     if (rc == 0)
         printf("%s/in.deck: %s%s%s for %s, %d particles\n", output, scene.name, scene.case_name[0] ? ", case " : "",

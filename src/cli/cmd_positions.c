@@ -40,14 +40,11 @@ int dt_cmd_positions(int argc, char **argv)
         fputs("demtrace positions: expected a scene file and --output FILE; see demtrace positions --help\n", stderr);
         return 2;
     }
-    dt_override overrides[DT_ARG_LIST_MAX];
-    char paths[DT_ARG_LIST_MAX][256];
-    for (int k = 0; k < sets.count; k++)
-        if (dt_parse_override(sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
-            return dt_cli_report("positions", &err);
+    dt_override_set overrides;
+    if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("positions", &err);
     dt_scene scene;
     dt_scene_init(&scene);
-    int rc = dt_scene_load(positional[0], overrides, sets.count, NULL, &scene, &err);
+    int rc = dt_scene_load(positional[0], overrides.items, overrides.count, NULL, &scene, &err);
     if (rc == 0) rc = dt_positions_write(output, &scene, &err);
     if (rc == 0) printf("%s: %d particles of %s\n", output, scene.particle_count, scene.name);
     dt_scene_free(&scene);

@@ -88,12 +88,12 @@ static dt_trace_output *open_trace(const dt_scene *scene, const run_args *args, 
 }
 
 static int run_case(const char *scene_path, const char *case_name, bool several, bool first,
-                    const run_args *args, const dt_override *overrides, int override_count,
-                    const char *command_line, dt_error *err)
+                    const run_args *args, const dt_override_set *overrides, const char *command_line,
+                    dt_error *err)
 {
     dt_scene scene;
     dt_scene_init(&scene);
-    if (dt_scene_load(scene_path, overrides, override_count, case_name, &scene, err)) {
+    if (dt_scene_load(scene_path, overrides->items, overrides->count, case_name, &scene, err)) {
         dt_scene_free(&scene);
         return -1;
     }
@@ -187,11 +187,8 @@ int dt_cmd_run(int argc, char **argv)
         fputs("demtrace run: --case and --all-cases exclude each other\n", stderr);
         return 2;
     }
-    dt_override overrides[DT_ARG_LIST_MAX];
-    char paths[DT_ARG_LIST_MAX][256];
-    for (int k = 0; k < args.sets.count; k++)
-        if (dt_parse_override(args.sets.items[k], paths[k], sizeof paths[k], &overrides[k], &err))
-            return dt_cli_report("run", &err);
+    dt_override_set overrides;
+    if (dt_parse_overrides(&args.sets, &overrides, &err)) return dt_cli_report("run", &err);
 
     dt_perturbation perturbation;
     if (args.perturb && dt_perturbation_parse(args.perturb, "--perturb", &perturbation, &err))
@@ -212,13 +209,12 @@ int dt_cmd_run(int argc, char **argv)
         if (cases < 0) return dt_cli_report("run", &err);
     }
     if (cases == 0) {
-        if (run_case(positional[0], args.case_name, false, true, &args, overrides, args.sets.count, command_line,
-                     &err))
+        if (run_case(positional[0], args.case_name, false, true, &args, &overrides, command_line, &err))
             return dt_cli_report("run", &err);
         return 0;
     }
     for (int c = 0; c < cases; c++)
-        if (run_case(positional[0], names[c], true, c == 0, &args, overrides, args.sets.count, command_line, &err))
+        if (run_case(positional[0], names[c], true, c == 0, &args, &overrides, command_line, &err))
             return dt_cli_report("run", &err);
     return 0;
 }

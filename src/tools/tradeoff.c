@@ -319,6 +319,33 @@ static axes axes_of(const study *st)
     return a;
 }
 
+/* How many values axis `v` (AXIS_DT ... AXIS_TRACING) takes. */
+static int axis_count(const axes *a, axis v)
+{
+    switch (v) {
+    case AXIS_DT: return a->dt_count;
+    case AXIS_INTEGRATOR: return a->integrator_count;
+    case AXIS_SKIN: return a->skin_count;
+    case AXIS_TRACING: return a->tracing_count;
+    default: return 0;
+    }
+}
+
+/* `scene` with axis `v` set to its k-th value. */
+static setting varied(setting scene, const axes *a, axis v, int k)
+{
+    setting s = scene;
+    s.varied = v;
+    switch (v) {
+    case AXIS_DT: s.dt = a->dt[k]; break;
+    case AXIS_INTEGRATOR: s.integrator = a->integrator[k]; break;
+    case AXIS_SKIN: s.skin = a->skin[k]; break;
+    case AXIS_TRACING: s.tracing = a->tracing[k]; break;
+    default: break;
+    }
+    return s;
+}
+
 static int plan(study *st, dt_error *err)
 {
     axes a = axes_of(st);
@@ -332,26 +359,10 @@ static int plan(study *st, dt_error *err)
                         rc = add(st, (setting){AXIS_GRID, a.dt[d], a.integrator[i], a.skin[s], a.tracing[t]}, err);
         return rc;
     }
-    for (int k = 1; k < a.dt_count && rc == 0; k++) {
-        setting s = scene;
-        s.varied = AXIS_DT, s.dt = a.dt[k];
-        rc = add(st, s, err);
-    }
-    for (int k = 1; k < a.integrator_count && rc == 0; k++) {
-        setting s = scene;
-        s.varied = AXIS_INTEGRATOR, s.integrator = a.integrator[k];
-        rc = add(st, s, err);
-    }
-    for (int k = 1; k < a.skin_count && rc == 0; k++) {
-        setting s = scene;
-        s.varied = AXIS_SKIN, s.skin = a.skin[k];
-        rc = add(st, s, err);
-    }
-    for (int k = 1; k < a.tracing_count && rc == 0; k++) {
-        setting s = scene;
-        s.varied = AXIS_TRACING, s.tracing = a.tracing[k];
-        rc = add(st, s, err);
-    }
+    /* One axis at a time, the others at the scene's values; [0] of each axis
+    ** is the scene's own value, already added. */
+    for (axis v = AXIS_DT; v <= AXIS_TRACING && rc == 0; v++)
+        for (int k = 1; k < axis_count(&a, v) && rc == 0; k++) rc = add(st, varied(scene, &a, v, k), err);
     return rc;
 }
 
@@ -401,11 +412,15 @@ static void print_error(FILE *f, double e, int width)
     else fprintf(f, " %-*.3g", width, e);
 }
 
-static void print_setting(FILE *f, const study *st, const result *r, int index)
+/* A row's columns before the measures (those print_header names first): the
+** setting and its cost, the speed-up against `ref`. */
+static void print_setting(FILE *f, const study *st, const result *r, int index, const result *ref)
 {
     fprintf(f, "  %-3d %-10s %-8.4g %-11.4g %-17s %-9.3g %-14s", index + 1, axis_names[r->s.varied],
             r->s.dt / st->rayleigh, r->s.dt, dt_integrator_name(r->s.integrator), r->s.skin,
             dt_tracing_name(r->s.tracing));
+    fprintf(f, " %-9llu %-9.4g %-9.4g %-8.3g", (unsigned long long)r->steps, r->seconds, r->cpu,
+            ref->cpu / r->cpu);
 }
 
 static void print_header(FILE *f, const study *st, const char *last)
@@ -466,9 +481,7 @@ static char *write_report(const study *st, int ref_index)
     print_header(f, st, "max error");
     for (int k = 0; k < st->count; k++) {
         const result *r = &st->results[k];
-        print_setting(f, st, r, k);
-        fprintf(f, " %-9llu %-9.4g %-9.4g %-8.3g", (unsigned long long)r->steps, r->seconds, r->cpu,
-                ref->cpu / r->cpu);
+        print_setting(f, st, r, k, ref);
         for (int m = 0; m < st->f.count; m++) print_error(f, r->error[m], 18);
         if (r->failed) fprintf(f, " failed: %s\n", r->status);
         else {
@@ -480,9 +493,7 @@ static char *write_report(const study *st, int ref_index)
     print_header(f, st, "");
     for (int k = 0; k < st->count; k++) {
         const result *r = &st->results[k];
-        print_setting(f, st, r, k);
-        fprintf(f, " %-9llu %-9.4g %-9.4g %-8.3g", (unsigned long long)r->steps, r->seconds, r->cpu,
-                ref->cpu / r->cpu);
+        print_setting(f, st, r, k, ref);
         for (int m = 0; m < st->f.count; m++) {
             if (r->has[m] && !r->failed) fprintf(f, " %-18.9g", r->value[m]);
             else fprintf(f, " %-18s", "n/a");

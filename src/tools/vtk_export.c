@@ -79,6 +79,19 @@ static void time_fields(FILE *f, const dt_world *world)
                "    </FieldData>\n", dt_world_time(world), (unsigned long long)world->step);
 }
 
+/* Creates `path` and writes the VTK file's opening up to its <Piece>: the
+** dataset element of `type` ("UnstructuredGrid", "PolyData") and the state's
+** time. */
+static int begin_file(vtk_file *v, const char *path, const char *type, const dt_world *world, dt_error *err)
+{
+    if (open_file(v, path, err)) return -1;
+    fprintf(v->f, "<?xml version=\"1.0\"?>\n"
+                  "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+                  "  <%s>\n", type, type);
+    time_fields(v->f, world);
+    return 0;
+}
+
 /* Live contacts per particle: a particle pair counts for both, a wall contact
 ** for its particle. */
 static void count_contacts(const dt_world *world, int *counts)
@@ -99,15 +112,11 @@ int dt_vtk_write_particles(const dt_world *world, const char *vtu_path, dt_error
     if (!contacts) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for %d particles", vtu_path, n);
     count_contacts(world, contacts);
     vtk_file v;
-    if (open_file(&v, vtu_path, err)) {
+    if (begin_file(&v, vtu_path, "UnstructuredGrid", world, err)) {
         free(contacts);
         return -1;
     }
     FILE *f = v.f;
-    fputs("<?xml version=\"1.0\"?>\n"
-          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-          "  <UnstructuredGrid>\n", f);
-    time_fields(f, world);
     fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n"
                "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n", n, n);
     integers(f, "Int32", "id", n, index_of, NULL);
@@ -220,15 +229,11 @@ int dt_vtk_write_walls(const dt_world *world, const char *vtp_path, dt_error *er
         infinite[w] = wall->kind == DT_WALL_PLANE;
     }
     vtk_file out;
-    if (open_file(&out, vtp_path, err)) {
+    if (begin_file(&out, vtp_path, "PolyData", world, err)) {
         free(buffer);
         return -1;
     }
     FILE *f = out.f;
-    fputs("<?xml version=\"1.0\"?>\n"
-          "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-          "  <PolyData>\n", f);
-    time_fields(f, world);
     fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
                "NumberOfPolys=\"%d\">\n      <CellData>\n", 4 * m, m);
     integers(f, "Int32", "wall", m, index_of, NULL);

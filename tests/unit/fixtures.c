@@ -106,19 +106,25 @@ void rolling_scene(dt_scene *scene, double rolling_friction, double theta_deg,
     scene->particles[0].radius = 0.005;
     scene->particles[0].position[2] = 0.0175;
 
-    scene->wall_count = 1;
-    scene->walls = calloc(1, sizeof *scene->walls);
-    dt_wall_def *plane = &scene->walls[0];
-    strcpy(plane->name, "plane");
-    plane->kind = DT_WALL_PLANE;
-    plane->normal[2] = 1.0;
-    plane->axis_u[0] = 1.0;
-    plane->material = -1;
+    single_wall_at_z0(scene, "plane", DT_WALL_PLANE);
 
     double theta = theta_deg * M_PI / 180.0, g = 9.81;
     scene->gravity_count = 2;
     scene->gravity[0] = (dt_gravity_segment){0.0, {0.0, 0.0, -g * cos(theta)}};
     scene->gravity[1] = (dt_gravity_segment){t_tilt, {g * sin(theta), 0.0, -g * cos(theta)}};
+}
+
+dt_wall_def *single_wall_at_z0(dt_scene *scene, const char *name, dt_wall_kind kind)
+{
+    scene->wall_count = 1;
+    scene->walls = calloc(1, sizeof *scene->walls);
+    dt_wall_def *wall = &scene->walls[0];
+    strcpy(wall->name, name);
+    wall->kind = kind;
+    wall->normal[2] = 1.0;
+    wall->axis_u[0] = 1.0;
+    wall->material = -1;
+    return wall;
 }
 
 static double next_uniform(uint64_t *state)

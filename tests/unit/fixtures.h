@@ -25,6 +25,11 @@ void collision_scene(dt_scene *scene, const collision_setup *setup);
 /* The cohesive ore's EEPA parameters (scene D) with the given F_0. */
 dt_eepa_params ore_eepa(double pull_off_force);
 
+/* The scene's only wall (the scene had none): a `kind` named `name` in z = 0
+** facing +z, its u axis along x, of the particle's material; the caller
+** sets a rectangle's extents. */
+dt_wall_def *single_wall_at_z0(dt_scene *scene, const char *name, dt_wall_kind kind);
+
 #endif
 
 /* Scene C: a sphere R = 5 mm (G 100 MPa, nu 0.25, rho 3900, mu_s 0.2, e 0.1)

@@ -441,15 +441,8 @@ static void plate_scene(dt_scene *scene, const double position[3])
     scene->particles[0].velocity[0] = 0.0;
     scene->skin = 0.01;
     scene->duration = 0.01;
-    scene->wall_count = 1;
-    scene->walls = calloc(1, sizeof *scene->walls);
-    dt_wall_def *plate = &scene->walls[0];
-    strcpy(plate->name, "plate");
-    plate->kind = DT_WALL_RECTANGLE;
-    plate->normal[2] = 1.0;
-    plate->axis_u[0] = 1.0;
+    dt_wall_def *plate = single_wall_at_z0(scene, "plate", DT_WALL_RECTANGLE);
     plate->half_u = plate->half_v = 0.5;
-    plate->material = -1;
 }
 
 static void sphere_on_plate_edge_and_corner(void)
@@ -552,19 +545,24 @@ static void non_finite_state_stops(void)
     CHECK(c.snapshot && c.snapshot_step == 0);
 }
 
-static void explosion_leaves_the_domain(void)
+/* Two stiff spheres (100 GPa) made 0.2 m deep into each other: the stored
+** energy (counted, so no energy event) throws them apart at ~1.5 km/s; the
+** box is x in [-0.5, 1.3] with a 1.8 m margin. */
+static void exploding_pair(dt_scene *scene)
 {
-    /* two stiff spheres (100 GPa) made 0.2 m deep into each other: the
-    ** stored energy (counted, so no energy event) throws them apart at
-    ** ~1.5 km/s; the box is x in [-0.5, 1.3] with a 1.8 m margin */
     collision_setup s = collision_defaults();
     s.shear_modulus = 100e9;
+    scene_a(scene, &s);
+    scene->particles[1].position[0] = 0.8;
+    for (int k = 0; k < 2; k++) scene->particles[k].velocity[0] = 0.0;
+    scene->time_step = 1e-5;
+    scene->duration = 0.01;
+}
+
+static void explosion_leaves_the_domain(void)
+{
     dt_scene scene;
-    scene_a(&scene, &s);
-    scene.particles[1].position[0] = 0.8;
-    for (int k = 0; k < 2; k++) scene.particles[k].velocity[0] = 0.0;
-    scene.time_step = 1e-5;
-    scene.duration = 0.01;
+    exploding_pair(&scene);
     capture c;
     CHECK(run_scene(&scene, &c) == 0);
     dt_scene_free(&scene);
@@ -581,14 +579,8 @@ static void explosion_leaves_the_domain(void)
 ** the byte, for any thread count. */
 static void findings_independent_of_threads(void)
 {
-    collision_setup s = collision_defaults();
-    s.shear_modulus = 100e9;
     dt_scene scene;
-    scene_a(&scene, &s);
-    scene.particles[1].position[0] = 0.8;
-    for (int k = 0; k < 2; k++) scene.particles[k].velocity[0] = 0.0;
-    scene.time_step = 1e-5;
-    scene.duration = 0.01;
+    exploding_pair(&scene);
     static capture one, three;
     CHECK(run_threads(&scene, 1, &one) == 0 && run_threads(&scene, 3, &three) == 0);
     dt_scene_free(&scene);
