@@ -10,7 +10,8 @@
 ** evaluated produces exactly that order, and x + (-y) is exactly x - y.
 **
 ** Deterministic mode, W workers. Worker w owns a contiguous range of rows
-** [b, e) (particles, balanced by their number of listed pairs) and sums its
+** [b, e) (particles; the split follows the workers' measured time, which
+** cannot change a bit since the order below holds for any split) and sums its
 ** particles itself, so no gather pass and no reverse index are needed:
 **   A. it evaluates its "outgoing" pairs, (i, j) with j >= e, into their
 **      slots only (their j belongs to a later worker);
@@ -46,6 +47,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
+#include <time.h>
 
 typedef struct force_counts {
     uint64_t slides, clamps;
@@ -207,21 +209,59 @@ typedef struct force_output {
     unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
 } force_output;
 
-/* The first row of worker w's range: rows are split so that each worker
-** has about count / workers listed pairs (a function of the list alone). */
-static int first_row(const dt_world *world, int w, int workers)
+/* Split the rows among the workers: worker w ends at the first row whose
+** pair count reaches share_end[w] of the list. Any split gives the same
+** bits (the canonical order does not depend on it), so the shares may
+** follow measured time (rebalance_rows). */
+static void split_rows(dt_world *world, int workers)
 {
     int n = world->particles.count;
-    if (w == 0) return 0;
-    if (w == workers) return n;
-    long long target = (long long)world->pp.count * w / workers;
-    int lo = 0, hi = n;  /* the first row r with start[r] >= target */
-    while (lo < hi) {
-        int mid = lo + (hi - lo) / 2;
-        if (world->pp.start[mid] >= target) hi = mid;
-        else lo = mid + 1;
+    dt_force_work *work = world->force_work;
+    if (work[workers - 1].share_end != 1.0)  /* first use: equal shares of listed pairs */
+        for (int w = 0; w < workers; w++) work[w].share_end = (double)(w + 1) / workers;
+    int begin = 0;
+    for (int w = 0; w < workers; w++) {
+        int end = n;
+        if (w < workers - 1) {
+            long long target = (long long)(work[w].share_end * world->pp.count);
+            int lo = begin, hi = n;  /* the first row r >= begin with start[r] >= target */
+            while (lo < hi) {
+                int mid = lo + (hi - lo) / 2;
+                if (world->pp.start[mid] >= target) hi = mid;
+                else lo = mid + 1;
+            }
+            end = lo;
+        }
+        work[w].first_row = begin;
+        work[w].end_row = end;
+        begin = end;
     }
-    return lo;
+}
+
+/* Move the shares towards equal time: each worker's share of the list is
+** taken to cost its measured seconds uniformly, and the boundaries go half
+** way to where that cost model puts equal parts (half way: the cost of a
+** row changes as the bed moves, and a full step would chase noise). */
+static void rebalance_rows(dt_world *world, int workers)
+{
+    dt_force_work *work = world->force_work;
+    double total = 0.0;
+    for (int w = 0; w < workers; w++) total += work[w].seconds;
+    if (!(total > 0.0)) return;
+    int w = 0;
+    double start = 0.0, cost_before = 0.0;
+    for (int k = 1; k < workers; k++) {
+        double wanted = total * k / workers;
+        while (w < workers - 1 && cost_before + work[w].seconds < wanted) {
+            cost_before += work[w].seconds;
+            start = work[w].share_end;
+            w++;
+        }
+        double width = work[w].share_end - start;
+        double into = work[w].seconds > 0.0 ? (wanted - cost_before) / work[w].seconds : 0.0;
+        work[k - 1].ideal_end = start + width * (into < 0.0 ? 0.0 : into > 1.0 ? 1.0 : into);
+    }
+    for (int k = 0; k < workers - 1; k++) work[k].share_end = 0.5 * work[k].share_end + 0.5 * work[k].ideal_end;
 }
 
 /* Deterministic phase A: worker w's outgoing pairs into their slots, and
@@ -352,8 +392,9 @@ typedef struct force_kernels {
                                 dt_contact_records *records)                                        \
     {                                                                                               \
         (void)records;                                                                              \
-        int begin = first_row(world, worker, workers), end = first_row(world, worker + 1, workers);  \
+        (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
+        int begin = work->first_row, end = work->end_row;                                           \
         int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
         if (!reserve_bytes((void **)&work->outgoing, &work->outgoing_capacity,                      \
                            sizeof(int32_t) * (size_t)pairs)) {                                      \
@@ -365,7 +406,8 @@ typedef struct force_kernels {
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
                              dt_contact_records *records)                                           \
     {                                                                                               \
-        int begin = first_row(world, worker, workers), end = first_row(world, worker + 1, workers);  \
+        (void)workers;                                                                              \
+        int begin = world->force_work[worker].first_row, end = world->force_work[worker].end_row;   \
         start_records(records, dt_contact_record_bytes(rolling, eepa),                              \
                       world->pp.start[end] - world->pp.start[begin],                                \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
@@ -400,14 +442,24 @@ typedef struct force_task {
     dt_world *world;
     force_phase phase;
     bool keep_records;
+    bool timed;     /* record each worker's wall time (for rebalance_rows) */
 } force_task;
+
+static double seconds_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 static void run_phase(void *context, int worker, int workers)
 {
     force_task *task = context;
     dt_world *world = task->world;
     force_output out = {{0, 0}, NULL, NULL};
+    double started = task->timed ? seconds_now() : 0.0;
     task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
+    if (task->timed) world->force_work[worker].seconds = seconds_now() - started;
     world->worker[worker].slides += out.counts.slides;
     world->worker[worker].clamps += out.counts.clamps;
 }
@@ -416,10 +468,11 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
 {
     const force_kernels *k = &kernel_table[world->has_eepa][world->has_rolling];
     int workers = dt_pool_size(world->pool);
-    force_task task = {world, NULL, keep_records && world->records};
+    force_task task = {world, NULL, keep_records && world->records, false};
     if (world->options.nondeterministic) {
         task.phase = k->schedule;
     } else {
+        split_rows(world, workers);
         if (workers > 1) {
             for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
             task.phase = k->outgoing;
@@ -428,8 +481,10 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
                 if (world->force_work[w].failed) return -1;
         }
         task.phase = k->owned;
+        task.timed = workers > 1;
     }
     dt_pool_run(world->pool, run_phase, &task);
+    if (task.timed) rebalance_rows(world, workers);
     if (!task.keep_records) return 0;
     for (int w = 0; w < workers; w++)
         if (world->records[w].failed) return 0;

@@ -81,9 +81,14 @@ typedef struct dt_contact_records {
 
 #define DT_NO_RECORDS UINT64_MAX
 
-/* One worker's list of its outgoing pairs (forces.c: pairs of its rows
-** whose j belongs to a later worker), in list order. */
+/* One worker's share of the deterministic force phases (forces.c): its
+** rows, its list of outgoing pairs (pairs of its rows whose j belongs to a
+** later worker, in list order), and what balances the shares. */
 typedef struct dt_force_work {
+    int first_row, end_row;    /* rows [first_row, end_row) */
+    double share_end;          /* fraction of the listed pairs before end_row's target */
+    double seconds;            /* wall time of its last owned-rows phase */
+    double ideal_end;          /* scratch of the rebalancing */
     int32_t *outgoing;
     int outgoing_count;
     size_t outgoing_capacity;  /* bytes */
