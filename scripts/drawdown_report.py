@@ -9,6 +9,7 @@ given, is placed after the tables.
 Run: /usr/bin/python3 scripts/drawdown_report.py OUT.md [--notes NOTES.md] TRACE.db [TRACE.db ...]"""
 import datetime
 import json
+import re
 import sqlite3
 import sys
 
@@ -41,6 +42,9 @@ def load(path):
     info["kpi"] = {name: (value, details) for name, value, details in
                    c.execute("SELECT name, value, details FROM kpi_final WHERE run = ?", (info["id"],))}
     info["path"] = path
+    # the column's name: the scene, and what the command line set on top of it
+    sets = re.findall(r"--set (\S+)", info["command"] or "")
+    info["label"] = info["scene"] + (f" ({', '.join(sets)})" if sets else "")
     return info
 
 
@@ -63,7 +67,7 @@ def main(out_path, traces, notes=None):
              f"{'--notes ' + notes + ' ' if notes else ''}{' '.join(traces)}` from the traces "
              "of the runs below; every value is read from the trace's final KPIs (`demtrace kpi TRACE "
              "--step N` recomputes any of them).", ""]
-    header = "| KPI | unit | " + " | ".join(r["scene"] for r in runs) + " |"
+    header = "| KPI | unit | " + " | ".join(r["label"] for r in runs) + " |"
     lines += [header, "|---|---|" + "---|" * len(runs)]
     for name, label, unit, fmt in ROWS:
         cells = [fmt.format(r["kpi"][name][0]) if name in r["kpi"] else "—" for r in runs]
@@ -72,7 +76,7 @@ def main(out_path, traces, notes=None):
               "|---|---|---|---|---|---|---|"]
     for r in runs:
         wall = (utc(r["ended"]) - utc(r["started"])).total_seconds() if r["ended"] else float("nan")
-        lines.append(f"| {r['scene']} | {r['particles']} | {r['threads']} | {r['mode']} | {wall / 60:.1f} min | "
+        lines.append(f"| {r['label']} | {r['particles']} | {r['threads']} | {r['mode']} | {wall / 60:.1f} min | "
                      f"{wall / 60 / r['duration']:.2f} | {r['status']} |")
     lines.append("")
     if notes:
