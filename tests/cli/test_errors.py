@@ -83,6 +83,13 @@ def test_bad_cli_arguments(tmp):
 def test_help_has_an_example(tmp):
     code, out, err = run("run", "--help", cwd=tmp)
     assert "example:" in out and "demtrace run scenes/" in out
+    # every command that demtrace --help lists has --help with an example of itself
+    code, out, err = run("--help", cwd=tmp)
+    commands = [line.split()[0] for line in out.splitlines() if line.startswith("  ") and line.strip()]
+    assert len(commands) >= 15, out
+    for command in commands:
+        code, text, err = run(command, "--help", cwd=tmp)
+        assert code == 0 and "example" in text and f"demtrace {command}" in text, (command, code, text, err)
 
 
 if __name__ == "__main__":
