@@ -217,8 +217,6 @@ static void split_rows(dt_world *world, int workers)
 {
     int n = world->particles.count;
     dt_force_work *work = world->force_work;
-    if (work[workers - 1].share_end != 1.0)  /* first use: equal shares of listed pairs */
-        for (int w = 0; w < workers; w++) work[w].share_end = (double)(w + 1) / workers;
     int begin = 0;
     for (int w = 0; w < workers; w++) {
         int end = n;
@@ -271,11 +269,12 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
                                                                  const bool rolling, force_counts *counts)
 {
     const dt_contact_list *pp = &world->pp;
+    int32_t *outgoing = (int32_t *)work->outgoing.data;
     work->outgoing_count = 0;
     for (int i = begin; i < end; i++)
         for (int k = pp->start[i + 1] - 1; k >= pp->start[i] && pp->j[k] >= end; k--) {
             evaluate_pair(world, k, eepa, rolling, counts);
-            work->outgoing[work->outgoing_count++] = k;
+            outgoing[work->outgoing_count++] = k;
         }
 }
 
@@ -289,8 +288,9 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
     dt_gravity_only_range(world, begin, end);
     for (int u = 0; u < worker; u++) {
         const dt_force_work *earlier = &world->force_work[u];
+        const int32_t *outgoing = (const int32_t *)earlier->outgoing.data;
         for (int o = 0; o < earlier->outgoing_count; o++) {
-            int k = earlier->outgoing[o];
+            int k = outgoing[o];
             if (pp->j[k] >= begin && pp->j[k] < end && pp->touching[k]) add_pair_to_j(p, pp, k, false);
         }
     }
@@ -344,19 +344,6 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
     out->wall_record = wall_record;
 }
 
-/* Room for `bytes` more in a buffer; false when out of memory. */
-static bool reserve_bytes(void **buffer, size_t *capacity, size_t bytes)
-{
-    if (bytes <= *capacity) return true;
-    size_t bigger = *capacity ? *capacity : 65536;
-    while (bigger < bytes) bigger *= 2;
-    void *grown = realloc(*buffer, bigger);
-    if (!grown) return false;
-    *buffer = grown;
-    *capacity = bigger;
-    return true;
-}
-
 /* Point `out` at worker w's record buffers, with room for a record per
 ** listed contact it may keep; no records when the buffers cannot grow. */
 static void start_records(dt_contact_records *records, size_t record_size, int pairs, int walls,
@@ -364,19 +351,18 @@ static void start_records(dt_contact_records *records, size_t record_size, int p
 {
     out->pair_record = out->wall_record = NULL;
     if (!records) return;
-    records->failed =
-        !reserve_bytes((void **)&records->pairs, &records->pair_capacity, record_size * (size_t)pairs) ||
-        !reserve_bytes((void **)&records->walls, &records->wall_capacity, record_size * (size_t)walls);
+    records->failed = dt_bytes_reserve(&records->pairs, record_size * (size_t)pairs) ||
+                      dt_bytes_reserve(&records->walls, record_size * (size_t)walls);
     if (records->failed) return;
-    out->pair_record = records->pairs;
-    out->wall_record = records->walls;
+    out->pair_record = records->pairs.data;
+    out->wall_record = records->walls.data;
 }
 
 static void finish_records(dt_contact_records *records, const force_output *out)
 {
     if (!records || records->failed) return;
-    records->pair_bytes = (size_t)(out->pair_record - records->pairs);
-    records->wall_bytes = (size_t)(out->wall_record - records->walls);
+    records->pairs.size = (size_t)(out->pair_record - records->pairs.data);
+    records->walls.size = (size_t)(out->wall_record - records->walls.data);
 }
 
 typedef void (*force_phase)(dt_world *world, int worker, int workers, force_output *out,
@@ -396,8 +382,7 @@ typedef struct force_kernels {
         dt_force_work *work = &world->force_work[worker];                                           \
         int begin = work->first_row, end = work->end_row;                                           \
         int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
-        if (!reserve_bytes((void **)&work->outgoing, &work->outgoing_capacity,                      \
-                           sizeof(int32_t) * (size_t)pairs)) {                                      \
+        if (dt_bytes_reserve(&work->outgoing, sizeof(int32_t) * (size_t)pairs)) {                   \
             work->failed = true;                                                                    \
             return;                                                                                 \
         }                                                                                           \

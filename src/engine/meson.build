@@ -1,4 +1,5 @@
 demtrace_sources += files(
+  'bytes.c',
   'errors.c',
   'pool.c',
   'particles.c',

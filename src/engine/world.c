@@ -214,6 +214,9 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads", world->options.threads);
         goto fail;
     }
+    /* the rows start split by equal shares of the listed pairs (forces.c) */
+    for (int w = 0; w < world->options.threads; w++)
+        world->force_work[w].share_end = (double)(w + 1) / world->options.threads;
     if (dt_world_prepare_forces(world, 0.0, err)) goto fail;
     if (world->integrator->forces_after_drift && dt_world_evaluate_initial_forces(world, err)) goto fail;
     return world;
@@ -237,12 +240,12 @@ void dt_world_destroy(dt_world *world)
     free(world->worker);
     if (world->records)
         for (int w = 0; w < world->options.threads; w++) {
-            free(world->records[w].pairs);
-            free(world->records[w].walls);
+            dt_bytes_free(&world->records[w].pairs);
+            dt_bytes_free(&world->records[w].walls);
         }
     free(world->records);
     if (world->force_work)
-        for (int w = 0; w < world->options.threads; w++) free(world->force_work[w].outgoing);
+        for (int w = 0; w < world->options.threads; w++) dt_bytes_free(&world->force_work[w].outgoing);
     free(world->force_work);
     free(world);
 }

@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "demtrace/world.h"
+#include "engine/bytes.h"
 #include "engine/contacts.h"
 #include "engine/state.h"
 
@@ -73,10 +74,8 @@ typedef struct dt_worker_scratch {
 /* One worker's canonical records of the live contacts it evaluated
 ** (engine/contact_record.h), in list order: particle pairs, wall contacts. */
 typedef struct dt_contact_records {
-    unsigned char *pairs, *walls;
-    size_t pair_bytes, wall_bytes;        /* written by the last evaluation */
-    size_t pair_capacity, wall_capacity;
-    bool failed;                          /* out of memory: the records are incomplete */
+    dt_bytes pairs, walls;   /* size: the bytes the last evaluation wrote */
+    bool failed;             /* out of memory: the records are incomplete */
 } dt_contact_records;
 
 #define DT_NO_RECORDS UINT64_MAX
@@ -89,9 +88,8 @@ typedef struct dt_force_work {
     double share_end;          /* fraction of the listed pairs before end_row's target */
     double seconds;            /* wall time of its last owned-rows phase */
     double ideal_end;          /* scratch of the rebalancing */
-    int32_t *outgoing;
+    dt_bytes outgoing;         /* int32_t pair indices */
     int outgoing_count;
-    size_t outgoing_capacity;  /* bytes */
     bool failed;               /* out of memory */
 } dt_force_work;
 

@@ -25,32 +25,6 @@
 #include <xxh_x86dispatch.h>
 #endif
 
-int dt_bytes_reserve(dt_bytes *b, size_t capacity)
-{
-    if (capacity <= b->capacity) return 0;
-    size_t bigger = b->capacity ? b->capacity : 4096;
-    while (bigger < capacity) bigger *= 2;
-    unsigned char *grown = realloc(b->data, bigger);
-    if (!grown) return -1;
-    b->data = grown;
-    b->capacity = bigger;
-    return 0;
-}
-
-int dt_bytes_append(dt_bytes *b, const void *data, size_t size)
-{
-    if (dt_bytes_reserve(b, b->size + size)) return -1;
-    memcpy(b->data + b->size, data, size);
-    b->size += size;
-    return 0;
-}
-
-void dt_bytes_free(dt_bytes *b)
-{
-    free(b->data);
-    memset(b, 0, sizeof *b);
-}
-
 const char *dt_field_group_name(dt_field_group group)
 {
     static const char *const names[DT_GROUP_COUNT] = {
@@ -131,12 +105,12 @@ static uint64_t hash_contacts(const dt_world *world, long *live)
     int workers = dt_pool_size(world->pool);
     size_t bytes = 0;
     for (int w = 0; w < workers; w++) {
-        XXH3_64bits_update(&state, world->records[w].pairs, world->records[w].pair_bytes);
-        bytes += world->records[w].pair_bytes;
+        XXH3_64bits_update(&state, world->records[w].pairs.data, world->records[w].pairs.size);
+        bytes += world->records[w].pairs.size;
     }
     for (int w = 0; w < workers; w++) {
-        XXH3_64bits_update(&state, world->records[w].walls, world->records[w].wall_bytes);
-        bytes += world->records[w].wall_bytes;
+        XXH3_64bits_update(&state, world->records[w].walls.data, world->records[w].walls.size);
+        bytes += world->records[w].walls.size;
     }
     *live = (long)(bytes / dt_contact_record_size(world));
     return XXH3_64bits_digest(&state);

@@ -30,6 +30,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "engine/bytes.h"
 #include "engine/contact_record.h"
 #include "engine/world_impl.h"
 
@@ -49,16 +50,6 @@ typedef struct dt_state_hash {
     uint64_t state;                   /* the step hash */
     uint64_t group[DT_GROUP_COUNT];
 } dt_state_hash;
-
-/* A growable byte buffer reused from step to step. */
-typedef struct dt_bytes {
-    unsigned char *data;
-    size_t size, capacity;
-} dt_bytes;
-
-int dt_bytes_reserve(dt_bytes *b, size_t capacity);
-int dt_bytes_append(dt_bytes *b, const void *data, size_t size);
-void dt_bytes_free(dt_bytes *b);
 
 const char *dt_field_group_name(dt_field_group group);
 
