@@ -165,6 +165,18 @@ void dt_perturb_wrap(dt_perturb_output *po, const char *spec, dt_world *world, d
 
 /* ---- reading them back ----------------------------------------------------- */
 
+/* One perturbation event's row; context: how to name it in an error. */
+static int decode_perturbation(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    /* the message starts with the spec: "120:3:vx: flipped ..." */
+    char spec[64];
+    const char *message = dt_store_text(st, 1);
+    const char *colon = strstr(message, ": ");
+    size_t length = colon ? (size_t)(colon - message) : strlen(message);
+    snprintf(spec, sizeof spec, "%.*s", (int)(length < sizeof spec ? length : sizeof spec - 1), message);
+    return dt_perturbation_parse(spec, context, item, err) ? -1 : 0;
+}
+
 int dt_trace_read_perturbations(dt_trace *trace, int64_t run, dt_perturbation **out,
                                 size_t *count, dt_error *err)
 {
@@ -177,30 +189,12 @@ int dt_trace_read_perturbations(dt_trace *trace, int64_t run, dt_perturbation **
         return -1;
     const char *doing = "reading the perturbation events";
     int row = dt_store_query(s, st, doing, err, "it", run, DT_PERTURBATION_EVENT);
-    size_t n = 0, capacity = 0;
-    dt_perturbation *list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 8;
-            dt_perturbation *grown = realloc(list, sizeof *list * capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        /* the message starts with the spec: "120:3:vx: flipped ..." */
-        char spec[64];
-        const char *message = dt_store_text(st, 1);
-        const char *colon = strstr(message, ": ");
-        size_t length = colon ? (size_t)(colon - message) : strlen(message);
-        snprintf(spec, sizeof spec, "%.*s", (int)(length < sizeof spec ? length : sizeof spec - 1),
-                 message);
-        char what[1200];
-        snprintf(what, sizeof what, "%s: run %lld: a perturbation event", s->path, (long long)run);
-        if (dt_perturbation_parse(spec, what, &list[n], err)) { row = -1; break; }
-        n++;
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { free(list); return -1; }
+    char what[1200];
+    snprintf(what, sizeof what, "%s: run %lld: a perturbation event", s->path, (long long)run);
+    void *list;
+    if (dt_store_collect(s, st, row, doing, sizeof(dt_perturbation), decode_perturbation, what, NULL, &list,
+                         count, err))
+        return -1;
     *out = list;
-    *count = n;
     return 0;
 }

@@ -121,6 +121,14 @@ int dt_rerun_common_snapshot(dt_rerun *a, dt_rerun *b, uint64_t step, uint64_t *
     }
 }
 
+static int decode_step(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    (void)context;
+    (void)err;
+    *(uint64_t *)item = dt_store_u64(sqlite3_column_int64(st, 0));
+    return 0;
+}
+
 int dt_rerun_snapshot_steps(dt_rerun *r, uint64_t **steps, size_t *count, dt_error *err)
 {
     dt_store *s = &r->trace->store;
@@ -131,21 +139,10 @@ int dt_rerun_snapshot_steps(dt_rerun *r, uint64_t **steps, size_t *count, dt_err
         return -1;
     const char *doing = "listing the snapshots";
     int row = dt_store_query(s, st, doing, err, "i", r->info.id);
-    size_t n = 0, capacity = 0;
-    uint64_t *list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 64;
-            uint64_t *grown = realloc(list, sizeof *list * capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        list[n++] = dt_store_u64(sqlite3_column_int64(st, 0));
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { free(list); return -1; }
+    void *list;
+    if (dt_store_collect(s, st, row, doing, sizeof(uint64_t), decode_step, NULL, NULL, &list, count, err))
+        return -1;
     *steps = list;
-    *count = n;
     return 0;
 }
 

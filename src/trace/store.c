@@ -111,6 +111,34 @@ int dt_store_next(dt_store *s, sqlite3_stmt *st, const char *doing, dt_error *er
     return dt_store_fail(s, rc, doing, err);
 }
 
+int dt_store_collect(dt_store *s, sqlite3_stmt *st, int row, const char *doing, size_t item_size,
+                     dt_store_decoder decode, void *context, void (*release_item)(void *item),
+                     void **items, size_t *count, dt_error *err)
+{
+    unsigned char *list = NULL;
+    size_t n = 0, capacity = 0;
+    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
+        if (n == capacity) {
+            capacity = capacity ? 2 * capacity : 64;
+            unsigned char *grown = realloc(list, item_size * capacity);
+            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
+            list = grown;
+        }
+        if (decode(st, list + n * item_size, context, err)) { row = -1; break; }
+        n++;
+    }
+    sqlite3_finalize(st);
+    if (row < 0) {
+        if (release_item)
+            for (size_t k = 0; k < n; k++) release_item(list + k * item_size);
+        free(list);
+        return -1;
+    }
+    *items = list;
+    *count = n;
+    return 0;
+}
+
 int dt_store_vquery(dt_store *s, sqlite3_stmt *st, const char *doing, dt_error *err,
                     const char *types, va_list ap)
 {

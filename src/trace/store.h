@@ -19,6 +19,7 @@
 #include <sqlite3.h>
 #include <stdarg.h>
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "demtrace/errors.h"
@@ -52,6 +53,17 @@ int dt_store_run(dt_store *s, const char *sql, const char *doing, dt_error *err,
                  const char *types, ...);
 /* The next row of a query started by dt_store_query: 1, 0 or -1. */
 int dt_store_next(dt_store *s, sqlite3_stmt *st, const char *doing, dt_error *err);
+
+/* Every row of a query started by dt_store_query (`row` is what it
+** returned), each decoded into the next item of a growing array; then the
+** statement is finalized. decode fills one item (0, or -1 with err set).
+** On success *items and *count own the array (NULL and 0 without rows); on
+** failure (decode, read, out of memory) release_item, when not NULL, is
+** called on each item decoded so far, the array is freed and -1 returned. */
+typedef int (*dt_store_decoder)(sqlite3_stmt *st, void *item, void *context, dt_error *err);
+int dt_store_collect(dt_store *s, sqlite3_stmt *st, int row, const char *doing, size_t item_size,
+                     dt_store_decoder decode, void *context, void (*release_item)(void *item),
+                     void **items, size_t *count, dt_error *err);
 
 int dt_store_begin(dt_store *s, dt_error *err);
 int dt_store_commit(dt_store *s, dt_error *err);

@@ -85,6 +85,15 @@ int dt_store_resolve_run(dt_store *s, int64_t run, int64_t *out, dt_error *err)
     return 0;
 }
 
+/* Row decoders for dt_store_collect, one per list the reader returns. */
+static int decode_run_id(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    (void)context;
+    (void)err;
+    *(int64_t *)item = sqlite3_column_int64(st, 0);
+    return 0;
+}
+
 int dt_trace_list_runs(dt_trace *trace, int64_t **ids, int *count, dt_error *err)
 {
     dt_store *s = &trace->store;
@@ -92,21 +101,14 @@ int dt_trace_list_runs(dt_trace *trace, int64_t **ids, int *count, dt_error *err
     *ids = NULL;
     *count = 0;
     if (dt_store_prepare(s, &st, "SELECT id FROM runs ORDER BY id", err)) return -1;
-    int n = 0, capacity = 0, row = dt_store_query(s, st, "listing the runs", err, "");
-    int64_t *list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, "listing the runs", err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 16;
-            int64_t *grown = realloc(list, sizeof *list * (size_t)capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        list[n++] = sqlite3_column_int64(st, 0);
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { free(list); return -1; }
+    int row = dt_store_query(s, st, "listing the runs", err, "");
+    void *list;
+    size_t n;
+    if (dt_store_collect(s, st, row, "listing the runs", sizeof(int64_t), decode_run_id, NULL, NULL, &list, &n,
+                         err))
+        return -1;
     *ids = list;
-    *count = n;
+    *count = (int)n;
     return 0;
 }
 
@@ -191,6 +193,18 @@ void dt_trace_run_info_free(dt_trace_run_info *info)
     memset(info, 0, sizeof *info);
 }
 
+static int decode_step_hash(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    (void)context;
+    (void)err;
+    dt_step_hash *h = item;
+    h->step = dt_store_u64(sqlite3_column_int64(st, 0));
+    h->time = sqlite3_column_double(st, 1);
+    h->state = dt_store_u64(sqlite3_column_int64(st, 2));
+    for (int g = 0; g < DT_HASH_GROUPS; g++) h->group[g] = dt_store_u64(sqlite3_column_int64(st, 3 + g));
+    return 0;
+}
+
 int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,
                          dt_step_hash **out, size_t *count, dt_error *err)
 {
@@ -206,26 +220,11 @@ int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t 
     /* Steps are below 2^63 in any run, so their signed order is theirs. */
     if (last > (uint64_t)INT64_MAX) last = (uint64_t)INT64_MAX;
     int row = dt_store_query(s, st, doing, err, "iuu", run, first, last);
-    size_t n = 0, capacity = 0;
-    dt_step_hash *list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 1024;
-            dt_step_hash *grown = realloc(list, sizeof *list * capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        dt_step_hash *h = &list[n++];
-        h->step = dt_store_u64(sqlite3_column_int64(st, 0));
-        h->time = sqlite3_column_double(st, 1);
-        h->state = dt_store_u64(sqlite3_column_int64(st, 2));
-        for (int g = 0; g < DT_HASH_GROUPS; g++)
-            h->group[g] = dt_store_u64(sqlite3_column_int64(st, 3 + g));
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { free(list); return -1; }
+    void *list;
+    if (dt_store_collect(s, st, row, doing, sizeof(dt_step_hash), decode_step_hash, NULL, NULL, &list, count,
+                         err))
+        return -1;
     *out = list;
-    *count = n;
     return 0;
 }
 
@@ -301,6 +300,17 @@ int dt_trace_restore(dt_trace *trace, int64_t run, uint64_t step, dt_world *worl
     return dt_store_restore(&trace->store, run, step, world, err);
 }
 
+static int decode_name(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    (void)context;
+    char *name = dt_store_strdup(st, 0);
+    if (!name) return dt_fail(err, DT_ERR_INTERNAL, "out of memory");
+    *(char **)item = name;
+    return 0;
+}
+
+static void free_name(void *item) { free(*(char **)item); }
+
 int dt_trace_kpi_names(dt_trace *trace, int64_t run, char ***names, int *count, dt_error *err)
 {
     dt_store *s = &trace->store;
@@ -311,22 +321,13 @@ int dt_trace_kpi_names(dt_trace *trace, int64_t run, char ***names, int *count, 
                          err))
         return -1;
     const char *doing = "listing the KPI series";
-    int n = 0, capacity = 0, row = dt_store_query(s, st, doing, err, "i", run);
-    char **list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 16;
-            char **grown = realloc(list, sizeof *list * (size_t)capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        if (!(list[n] = dt_store_strdup(st, 0))) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-        n++;
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { dt_trace_free_names(list, n); return -1; }
+    int row = dt_store_query(s, st, doing, err, "i", run);
+    void *list;
+    size_t n;
+    if (dt_store_collect(s, st, row, doing, sizeof(char *), decode_name, NULL, free_name, &list, &n, err))
+        return -1;
     *names = list;
-    *count = n;
+    *count = (int)n;
     return 0;
 }
 
@@ -342,6 +343,15 @@ static double column_value(sqlite3_stmt *st, int column)
     return sqlite3_column_type(st, column) == SQLITE_NULL ? NAN : sqlite3_column_double(st, column);
 }
 
+static int decode_kpi_sample(sqlite3_stmt *st, void *item, void *context, dt_error *err)
+{
+    (void)context;
+    (void)err;
+    *(dt_kpi_sample *)item = (dt_kpi_sample){dt_store_u64(sqlite3_column_int64(st, 0)),
+                                             sqlite3_column_double(st, 1), column_value(st, 2)};
+    return 0;
+}
+
 int dt_trace_read_kpi_series(dt_trace *trace, int64_t run, const char *name,
                              dt_kpi_sample **out, size_t *count, dt_error *err)
 {
@@ -354,22 +364,11 @@ int dt_trace_read_kpi_series(dt_trace *trace, int64_t run, const char *name,
         return -1;
     const char *doing = "reading a KPI series";
     int row = dt_store_query(s, st, doing, err, "it", run, name);
-    size_t n = 0, capacity = 0;
-    dt_kpi_sample *list = NULL;
-    for (; row > 0; row = dt_store_next(s, st, doing, err)) {
-        if (n == capacity) {
-            capacity = capacity ? 2 * capacity : 256;
-            dt_kpi_sample *grown = realloc(list, sizeof *list * capacity);
-            if (!grown) { row = dt_fail(err, DT_ERR_INTERNAL, "out of memory"); break; }
-            list = grown;
-        }
-        list[n++] = (dt_kpi_sample){dt_store_u64(sqlite3_column_int64(st, 0)),
-                                    sqlite3_column_double(st, 1), column_value(st, 2)};
-    }
-    sqlite3_finalize(st);
-    if (row < 0) { free(list); return -1; }
+    void *list;
+    if (dt_store_collect(s, st, row, doing, sizeof(dt_kpi_sample), decode_kpi_sample, NULL, NULL, &list, count,
+                         err))
+        return -1;
     *out = list;
-    *count = n;
     return 0;
 }
 
