@@ -7,8 +7,12 @@ project('demtrace', 'c',
 
 # Bit-exact determinism: no contraction into FMA, no fast-math, no
 # reassociation. The golden traces depend on these flags; the build identity
-# recorded in every trace repeats them.
-fp_args = ['-ffp-contract=off', '-fno-fast-math', '-fno-associative-math']
+# recorded in every trace repeats them. The last two change no value: sqrt
+# need not set errno, and no floating-point trap is ever enabled, so the
+# compiler may evaluate both sides of a select; without them the contact
+# law's loop cannot be vectorised (src/engine/contact_batch.c).
+fp_args = ['-ffp-contract=off', '-fno-fast-math', '-fno-associative-math',
+           '-fno-math-errno', '-fno-trapping-math']
 add_project_arguments(fp_args, language : 'c')
 add_project_arguments('-D_GNU_SOURCE', language : 'c')
 

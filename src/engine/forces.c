@@ -39,6 +39,7 @@
 ** thread count.
 */
 #include "engine/atomic_add.h"
+#include "engine/contact_batch.h"
 #include "engine/contact_record.h"
 #include "engine/pool.h"
 #include "engine/world_impl.h"
@@ -48,10 +49,6 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <time.h>
-
-typedef struct force_counts {
-    uint64_t slides, clamps;
-} force_counts;
 
 /* Accumulation into the particle: atomic when several workers may add to
 ** the same particle (non-deterministic mode), plain otherwise. */
@@ -94,38 +91,32 @@ void dt_gravity_only_range(dt_world *world, int begin, int end)
     }
 }
 
-/* The contact law for live contact k of `list`, its results into the
-** contact's slots: the force on i, the torques on i (and on j when the
-** list has them: arm_j is then j's lever arm), the scalars the probes read. */
-__attribute__((always_inline)) static inline void evaluate_contact(
-    dt_world *world, dt_contact_list *list, int k, const dt_pair_params *params,
-    const dt_contact_geometry *g, dt_contact_memory mem, double arm_i, double arm_j,
-    const bool eepa, const bool rolling, force_counts *counts)
+/* One worker's evaluation: its two batches (particle pairs, wall contacts),
+** the law they run, and what it writes besides the slots. */
+typedef struct force_output {
+    dt_contact_batch *pairs, *walls;
+    dt_batch_law law;
+    uint64_t slides, clamps;
+    unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
+} force_output;
+
+/* Lane `l` takes contact k's history. */
+__attribute__((always_inline)) static inline void gather_history(dt_contact_batch *b, int l, const dt_contact_list *list,
+                                                                 int k, const bool rolling)
 {
-    dt_contact_result r;
-    dt_contact_law(params, &world->rules, g, mem, world->dt, eepa, rolling, &r);
-    counts->slides += (uint64_t)r.slides;
-    counts->clamps += (uint64_t)r.clamped;
-    double n_ft[3];
-    dt_cross3(g->n, r.f_t, n_ft);
-    double *f = &list->force[3 * k], *ti = &list->torque_i[3 * k];
-    for (int c = 0; c < 3; c++) {
-        f[c] = -r.fn_total * g->n[c] + r.f_t[c];
-        ti[c] = arm_i * n_ft[c] + r.moment[c];
+    const double *s = &list->spring[3 * k];
+    b->sx[l] = s[0]; b->sy[l] = s[1]; b->sz[l] = s[2];
+    if (rolling) {
+        const double *m = &list->rolling[3 * k];
+        b->rx[l] = m[0]; b->ry[l] = m[1]; b->rz[l] = m[2];
     }
-    if (list->torque_j) {
-        double *tj = &list->torque_j[3 * k];
-        for (int c = 0; c < 3; c++) tj[c] = arm_j * n_ft[c] - r.moment[c];
-    }
-    list->touching[k] = 1;
-    list->overlap[k] = g->overlap;
-    list->fn_elastic[k] = r.fn_elastic;
-    list->fn_total[k] = r.fn_total;
 }
 
-/* Particle pair k into its slots; returns whether it touches. */
-__attribute__((always_inline)) static inline bool evaluate_pair(dt_world *world, int k, const bool eepa,
-                                                                const bool rolling, force_counts *counts)
+/* Particle pair k: into the next lane of the pairs' batch when it touches
+** (the batch has room), its slots cleared when it stopped touching;
+** returns whether it touches. */
+__attribute__((always_inline)) static inline bool collect_pair(dt_world *world, int k, const bool rolling,
+                                                               dt_contact_batch *b)
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp;
@@ -139,33 +130,23 @@ __attribute__((always_inline)) static inline bool evaluate_pair(dt_world *world,
         if (pp->touching[k]) dt_contact_clear(pp, k);
         return false;
     }
-    double dist = sqrt(d2), inv_dist = 1.0 / dist;
-    dt_contact_geometry g;
-    for (int c = 0; c < 3; c++) g.n[c] = d[c] * inv_dist;
-    g.overlap = sum - dist;
-    g.r_eff = ri * rj / sum;
-    double mi = p->mass[i], mj = p->mass[j];
-    g.m_eff = mi * mj / (mi + mj);
-    double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
-    double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wj[3] = {p->wx[j], p->wy[j], p->wz[j]};
-    double wi_n[3], wj_n[3];
-    dt_cross3(wi, g.n, wi_n);
-    dt_cross3(wj, g.n, wj_n);
-    g.v_rel[0] = (p->vx[i] - p->vx[j]) + arm_i * wi_n[0] + arm_j * wj_n[0];
-    g.v_rel[1] = (p->vy[i] - p->vy[j]) + arm_i * wi_n[1] + arm_j * wj_n[1];
-    g.v_rel[2] = (p->vz[i] - p->vz[j]) + arm_i * wi_n[2] + arm_j * wj_n[2];
-    for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c] - wj[c];
-
-    const dt_pair_params *params = &world->params[p->material[i] * world->material_count + p->material[j]];
-    dt_contact_memory mem = {&pp->spring[3 * k], rolling ? &pp->rolling[3 * k] : NULL,
-                             eepa ? &pp->eepa[k] : NULL};
-    evaluate_contact(world, pp, k, params, &g, mem, arm_i, arm_j, eepa, rolling, counts);
+    int l = b->count++;
+    b->contact[l] = k;
+    b->params[l] = p->material[i] * world->material_count + p->material[j];
+    b->nx[l] = d[0]; b->ny[l] = d[1]; b->nz[l] = d[2];
+    b->ri[l] = ri; b->rj[l] = rj;
+    b->mi[l] = p->mass[i]; b->mj[l] = p->mass[j];
+    b->vx[l] = p->vx[i] - p->vx[j]; b->vy[l] = p->vy[i] - p->vy[j]; b->vz[l] = p->vz[i] - p->vz[j];
+    b->wx[l] = p->wx[i]; b->wy[l] = p->wy[i]; b->wz[l] = p->wz[i];
+    b->wjx[l] = p->wx[j]; b->wjy[l] = p->wy[j]; b->wjz[l] = p->wz[j];
+    gather_history(b, l, pp, k, rolling);
     return true;
 }
 
-/* Wall contact k of particle i into its slots; returns whether it touches. */
-__attribute__((always_inline)) static inline bool evaluate_wall(dt_world *world, int i, int k, const bool eepa,
-                                                                const bool rolling, force_counts *counts)
+/* Wall contact k of particle i: its geometry into the next lane of the
+** walls' batch when it touches, as collect_pair. */
+__attribute__((always_inline)) static inline bool collect_wall(dt_world *world, int i, int k, const bool rolling,
+                                                               dt_contact_batch *b)
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pw = &world->pw;
@@ -177,37 +158,74 @@ __attribute__((always_inline)) static inline bool evaluate_wall(dt_world *world,
         if (pw->touching[k]) dt_contact_clear(pw, k);
         return false;
     }
-    dt_contact_geometry g;
+    double n[3];
     if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
-        for (int c = 0; c < 3; c++) g.n[c] = -wall->normal[c];
+        for (int c = 0; c < 3; c++) n[c] = -wall->normal[c];
     } else {
         double inv = 1.0 / distance;
-        for (int c = 0; c < 3; c++) g.n[c] = (nearest[c] - x[c]) * inv;
+        for (int c = 0; c < 3; c++) n[c] = (nearest[c] - x[c]) * inv;
     }
-    g.overlap = ri - distance;
-    g.r_eff = ri;
-    g.m_eff = p->mass[i];
-    double arm = ri - 0.5 * g.overlap;
+    double overlap = ri - distance, arm = ri - 0.5 * overlap;
     double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wi_n[3];
-    dt_cross3(wi, g.n, wi_n);
-    g.v_rel[0] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
-    g.v_rel[1] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
-    g.v_rel[2] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
-    for (int c = 0; c < 3; c++) g.w_rel[c] = wi[c];
-
+    dt_cross3(wi, n, wi_n);
     int wall_material = wall->material >= 0 ? wall->material : p->material[i];
-    const dt_pair_params *params = &world->params[p->material[i] * world->material_count + wall_material];
-    dt_contact_memory mem = {&pw->spring[3 * k], rolling ? &pw->rolling[3 * k] : NULL,
-                             eepa ? &pw->eepa[k] : NULL};
-    evaluate_contact(world, pw, k, params, &g, mem, arm, 0.0, eepa, rolling, counts);
+    int l = b->count++;
+    b->contact[l] = k;
+    b->params[l] = p->material[i] * world->material_count + wall_material;
+    b->nx[l] = n[0]; b->ny[l] = n[1]; b->nz[l] = n[2];
+    b->overlap[l] = overlap;
+    b->r_eff[l] = ri;
+    b->m_eff[l] = p->mass[i];
+    b->arm_i[l] = arm;
+    b->arm_j[l] = 0.0;
+    b->vx[l] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
+    b->vy[l] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
+    b->vz[l] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
+    b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
+    gather_history(b, l, pw, k, rolling);
     return true;
 }
 
-/* What one worker's part of a force evaluation writes besides the slots. */
-typedef struct force_output {
-    force_counts counts;
-    unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
-} force_output;
+/* The law over a batch, its results into the contacts' slots and history;
+** the batch is then empty. */
+__attribute__((always_inline)) static inline void evaluate_batch(const dt_world *world, dt_contact_list *list,
+                                                                 dt_contact_batch *b, const bool rolling,
+                                                                 force_output *out)
+{
+    if (b->count == 0) return;
+    out->law(world, list, b);
+    for (int l = 0; l < b->count; l++) {
+        int k = b->contact[l];
+        out->slides += (uint64_t)b->slides[l];
+        out->clamps += (uint64_t)b->clamps[l];
+        double *f = &list->force[3 * k], *ti = &list->torque_i[3 * k], *s = &list->spring[3 * k];
+        f[0] = b->fx[l]; f[1] = b->fy[l]; f[2] = b->fz[l];
+        ti[0] = b->tix[l]; ti[1] = b->tiy[l]; ti[2] = b->tiz[l];
+        if (list->torque_j) {
+            double *tj = &list->torque_j[3 * k];
+            tj[0] = b->tjx[l]; tj[1] = b->tjy[l]; tj[2] = b->tjz[l];
+        }
+        s[0] = b->sx[l]; s[1] = b->sy[l]; s[2] = b->sz[l];
+        if (rolling) {
+            double *m = &list->rolling[3 * k];
+            m[0] = b->rx[l]; m[1] = b->ry[l]; m[2] = b->rz[l];
+        }
+        list->touching[k] = 1;
+        list->overlap[k] = b->overlap[l];
+        list->fn_elastic[k] = b->fn_elastic[l];
+        list->fn_total[k] = b->fn_total[l];
+    }
+    b->count = 0;
+}
+
+/* Evaluate the collected particle pairs (after their geometry) and wall contacts. */
+__attribute__((always_inline)) static inline void evaluate_batches(dt_world *world, const bool rolling,
+                                                                   force_output *out)
+{
+    if (out->pairs->count) dt_batch_pair_geometry(out->pairs);
+    evaluate_batch(world, &world->pp, out->pairs, rolling, out);
+    evaluate_batch(world, &world->pw, out->walls, rolling, out);
+}
 
 /* Split the rows among the workers: worker w ends at the first row whose
 ** pair count reaches share_end[w] of the list. Any split gives the same
@@ -262,23 +280,70 @@ static void rebalance_rows(dt_world *world, int workers)
     for (int k = 0; k < workers - 1; k++) work[k].share_end = 0.5 * work[k].share_end + 0.5 * work[k].ideal_end;
 }
 
+/* Collect pair k, evaluating the batches first when the pairs' is full. */
+__attribute__((always_inline)) static inline bool collect_pair_room(dt_world *world, int k, const bool rolling,
+                                                                    force_output *out)
+{
+    if (out->pairs->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
+    return collect_pair(world, k, rolling, out->pairs);
+}
+
+__attribute__((always_inline)) static inline bool collect_wall_room(dt_world *world, int i, int k,
+                                                                    const bool rolling, force_output *out)
+{
+    if (out->walls->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
+    return collect_wall(world, i, k, rolling, out->walls);
+}
+
 /* Deterministic phase A: worker w's outgoing pairs into their slots, and
 ** their indices, in list order, into its outgoing list. */
 __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
-                                                                 dt_force_work *work, const bool eepa,
-                                                                 const bool rolling, force_counts *counts)
+                                                                 dt_force_work *work, const bool rolling,
+                                                                 force_output *out)
 {
     const dt_contact_list *pp = &world->pp;
     int32_t *outgoing = (int32_t *)work->outgoing.data;
     work->outgoing_count = 0;
     for (int i = begin; i < end; i++)
         for (int k = pp->start[i + 1] - 1; k >= pp->start[i] && pp->j[k] >= end; k--) {
-            evaluate_pair(world, k, eepa, rolling, counts);
+            collect_pair_room(world, k, rolling, out);
             outgoing[work->outgoing_count++] = k;
         }
+    evaluate_batches(world, rolling, out);
 }
 
-/* Deterministic phase B (see the top of the file). */
+/* Deterministic phase B, rows [first, last) once their contacts are in their
+** slots: each particle's sum in the canonical order (the top of the file). */
+__attribute__((always_inline)) static inline void sum_rows(dt_world *world, int first, int last, int end,
+                                                           const bool eepa, const bool rolling,
+                                                           force_output *out)
+{
+    dt_particles *p = &world->particles;
+    const dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
+    for (int i = first; i < last; i++) {
+        for (int k = pp->start[i]; k < pp->start[i + 1]; k++) {
+            if (!pp->touching[k]) continue;
+            add_contact_to_i(p, pp, k, false);
+            if (pp->j[k] < end) add_pair_to_j(p, pp, k, false);
+            if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+        }
+        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
+            if (!pw->touching[k]) continue;
+            add_contact_to_i(p, pw, k, false);
+            if (wall_record)
+                wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
+        }
+    }
+    out->pair_record = pair_record;
+    out->wall_record = wall_record;
+}
+
+/* Deterministic phase B (see the top of the file). Rows are taken in
+** blocks: a block's inner pairs and wall contacts are collected and
+** evaluated, then its rows are summed. A block ends when the next row's
+** listed contacts might not fit in the batches (a row with more contacts
+** than lanes is evaluated in several batches, and summed after the last). */
 __attribute__((always_inline)) static inline void owned_rows(dt_world *world, int worker, int begin, int end,
                                                              const bool eepa, const bool rolling,
                                                              force_output *out)
@@ -294,28 +359,43 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
             if (pp->j[k] >= begin && pp->j[k] < end && pp->touching[k]) add_pair_to_j(p, pp, k, false);
         }
     }
-    unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
-    for (int i = begin; i < end; i++) {
-        for (int k = pp->start[i]; k < pp->start[i + 1]; k++) {
-            if (pp->j[k] < end) {
-                if (!evaluate_pair(world, k, eepa, rolling, &out->counts)) continue;
-                add_contact_to_i(p, pp, k, false);
-                add_pair_to_j(p, pp, k, false);
-            } else {
-                if (!pp->touching[k]) continue;
-                add_contact_to_i(p, pp, k, false);
-            }
-            if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
-        }
-        for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
-            if (!evaluate_wall(world, i, k, eepa, rolling, &out->counts)) continue;
-            add_contact_to_i(p, pw, k, false);
-            if (wall_record)
-                wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
-        }
+    int row = begin;
+    while (row < end) {
+        int first = row;
+        do {
+            for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++)
+                collect_pair_room(world, k, rolling, out);
+            for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, row, k, rolling, out);
+            row++;
+        } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
+                 out->walls->count + (pw->start[row + 1] - pw->start[row]) <= DT_BATCH_LANES);
+        evaluate_batches(world, rolling, out);
+        sum_rows(world, first, row, end, eepa, rolling, out);
     }
-    out->pair_record = pair_record;
-    out->wall_record = wall_record;
+}
+
+/* Non-deterministic mode: add the evaluated batches with atomics (and keep
+** their records, in list order). */
+__attribute__((always_inline)) static inline void add_batches_atomically(dt_world *world, const bool eepa,
+                                                                         const bool rolling, force_output *out)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    dt_contact_batch *pairs = out->pairs, *walls = out->walls;
+    int pair_count = pairs->count, wall_count = walls->count;
+    evaluate_batches(world, rolling, out);
+    for (int l = 0; l < pair_count; l++) {
+        int k = pairs->contact[l];
+        add_contact_to_i(p, pp, k, true);
+        add_pair_to_j(p, pp, k, true);
+        if (out->pair_record) out->pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, out->pair_record);
+    }
+    for (int l = 0; l < wall_count; l++) {
+        int k = walls->contact[l];
+        add_contact_to_i(p, pw, k, true);
+        if (out->wall_record)
+            out->wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, out->wall_record);
+    }
 }
 
 /* Non-deterministic mode: pair range [pairs_begin, pairs_end), then the wall
@@ -324,24 +404,18 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
                                                                  int begin, int end, const bool eepa,
                                                                  const bool rolling, force_output *out)
 {
-    dt_particles *p = &world->particles;
-    dt_contact_list *pp = &world->pp, *pw = &world->pw;
-    unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
+    dt_contact_list *pw = &world->pw;
     for (int k = pairs_begin; k < pairs_end; k++) {
-        if (!evaluate_pair(world, k, eepa, rolling, &out->counts)) continue;
-        add_contact_to_i(p, pp, k, true);
-        add_pair_to_j(p, pp, k, true);
-        if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+        if (out->pairs->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
+        collect_pair(world, k, rolling, out->pairs);
     }
+    add_batches_atomically(world, eepa, rolling, out);
     for (int i = begin; i < end; i++)
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
-            if (!evaluate_wall(world, i, k, eepa, rolling, &out->counts)) continue;
-            add_contact_to_i(p, pw, k, true);
-            if (wall_record)
-                wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
+            if (out->walls->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
+            collect_wall(world, i, k, rolling, out->walls);
         }
-    out->pair_record = pair_record;
-    out->wall_record = wall_record;
+    add_batches_atomically(world, eepa, rolling, out);
 }
 
 /* Point `out` at worker w's record buffers, with room for a record per
@@ -386,7 +460,7 @@ typedef struct force_kernels {
             work->failed = true;                                                                    \
             return;                                                                                 \
         }                                                                                           \
-        outgoing_pairs(world, begin, end, work, eepa, rolling, &out->counts);                       \
+        outgoing_pairs(world, begin, end, work, rolling, out);                                          \
     }                                                                                               \
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
                              dt_contact_records *records)                                           \
@@ -428,6 +502,7 @@ typedef struct force_task {
     force_phase phase;
     bool keep_records;
     bool timed;     /* record each worker's wall time (for rebalance_rows) */
+    dt_batch_law law;
 } force_task;
 
 static double seconds_now(void)
@@ -441,19 +516,20 @@ static void run_phase(void *context, int worker, int workers)
 {
     force_task *task = context;
     dt_world *world = task->world;
-    force_output out = {{0, 0}, NULL, NULL};
+    dt_contact_batch *batches = world->force_work[worker].batches;
+    force_output out = {&batches[0], &batches[1], task->law, 0, 0, NULL, NULL};
     double started = task->timed ? seconds_now() : 0.0;
     task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
     if (task->timed) world->force_work[worker].seconds = seconds_now() - started;
-    world->worker[worker].slides += out.counts.slides;
-    world->worker[worker].clamps += out.counts.clamps;
+    world->worker[worker].slides += out.slides;
+    world->worker[worker].clamps += out.clamps;
 }
 
 int dt_forces_evaluate(dt_world *world, bool keep_records)
 {
     const force_kernels *k = &kernel_table[world->has_eepa][world->has_rolling];
     int workers = dt_pool_size(world->pool);
-    force_task task = {world, NULL, keep_records && world->records, false};
+    force_task task = {world, NULL, keep_records && world->records, false, dt_batch_law_for(world)};
     if (world->options.nondeterministic) {
         task.phase = k->schedule;
     } else {

@@ -6,6 +6,7 @@ demtrace_sources += files(
   'walls.c',
   'contact_list.c',
   'neighbour.c',
+  'contact_batch.c',
   'forces.c',
   'step.c',
   'validity.c',

@@ -2,9 +2,11 @@
 ** Building a world from a scene: arrays, the interaction table, walls, the
 ** time-step check, threads, the first neighbour lists.
 */
+#include "engine/contact_batch.h"
 #include "engine/pool.h"
 #include "engine/step.h"
 #include "engine/world_impl.h"
+#include "models/conventions.h"
 #include "integrators/integrator.h"
 
 #include <math.h>
@@ -214,9 +216,19 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads", world->options.threads);
         goto fail;
     }
-    /* the rows start split by equal shares of the listed pairs (forces.c) */
-    for (int w = 0; w < world->options.threads; w++)
-        world->force_work[w].share_end = (double)(w + 1) / world->options.threads;
+    /* the rows start split by equal shares of the listed pairs (forces.c);
+    ** each worker's contact batches are aligned for its vector loads */
+    size_t batches_size = (2 * sizeof(dt_contact_batch) + 63) / 64 * 64;
+    for (int w = 0; w < world->options.threads; w++) {
+        dt_force_work *work = &world->force_work[w];
+        work->share_end = (double)(w + 1) / world->options.threads;
+        work->batches = aligned_alloc(64, batches_size);
+        if (!work->batches) {
+            dt_fail(err, DT_ERR_INTERNAL, "out of memory for the contact batches");
+            goto fail;
+        }
+        memset(work->batches, 0, batches_size);
+    }
     if (dt_world_prepare_forces(world, 0.0, err)) goto fail;
     if (world->integrator->forces_after_drift && dt_world_evaluate_initial_forces(world, err)) goto fail;
     return world;
@@ -245,7 +257,10 @@ void dt_world_destroy(dt_world *world)
         }
     free(world->records);
     if (world->force_work)
-        for (int w = 0; w < world->options.threads; w++) dt_bytes_free(&world->force_work[w].outgoing);
+        for (int w = 0; w < world->options.threads; w++) {
+            dt_bytes_free(&world->force_work[w].outgoing);
+            free(world->force_work[w].batches);
+        }
     free(world->force_work);
     free(world);
 }

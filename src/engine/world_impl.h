@@ -31,7 +31,7 @@ struct dt_integrator;
 typedef struct dt_pair_params {
     bool defined;
     dt_model_kind model;
-    bool has_rolling;
+    int32_t has_rolling;    /* 0 or 1; not a bool, which the vectorised law cannot gather */
     double e_star;          /* E*, Pa */
     double g_star;          /* G*, Pa */
     double damp_normal;     /* 2 c_conv beta_n: F_n^d = damp_normal sqrt(m* k_n) rate */
@@ -53,7 +53,7 @@ typedef struct dt_convention_rules {
     bool clamp_normal;           /* edem: total Hertz-Mindlin normal force >= 0 */
 } dt_convention_rules;
 
-extern const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT];
+/* the table of them: models/conventions.h */
 
 /* Counters written into the trace's statistics (sums over workers are
 ** integers, so their order does not matter). */
@@ -91,6 +91,7 @@ typedef struct dt_force_work {
     dt_bytes outgoing;         /* int32_t pair indices */
     int outgoing_count;
     bool failed;               /* out of memory */
+    struct dt_contact_batch *batches;  /* [2]: particle pairs, wall contacts (forces.c) */
 } dt_force_work;
 
 /* Cells of side >= the largest diameter + skin, over the particles'

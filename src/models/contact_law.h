@@ -34,7 +34,8 @@ typedef struct dt_contact_result {
     double fn_total;    /* N, elastic + viscous (clamped by convention) */
     double f_t[3];      /* tangential force on i, N */
     double moment[3];   /* rolling moment on i, N m (0 without rolling) */
-    int slides, clamped;
+    double slides;      /* 1 on the Coulomb limit, else 0 */
+    double clamped;     /* 1 when the normal force was clamped at 0, else 0 */
 } dt_contact_result;
 
 typedef struct dt_contact_memory {
@@ -43,6 +44,10 @@ typedef struct dt_contact_memory {
     dt_eepa_state *eepa;    /* or NULL */
 } dt_contact_memory;
 
+/* `eepa`, `rolling` and the rules are compile-time constants at the call
+** site (engine/contact_batch.c compiles a kernel per convention); the
+** per-pair options are selects, not branches (see vec3.h), so that the law
+** vectorises over a batch of contacts without EEPA. */
 __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_params *pp,
                                   const dt_convention_rules *rules,
                                   const dt_contact_geometry *g,
@@ -65,12 +70,10 @@ __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_p
     double root_mk_n = sqrt(g->m_eff * k_n);
     double root_mk_t = is_eepa ? sqrt(g->m_eff * k_t) : root_mk_n * pp->root_kt_over_kn;
     double rate = dt_dot3(g->v_rel, g->n);  /* overlap growth, > 0 approaching */
-    out->fn_total = out->fn_elastic + pp->damp_normal * root_mk_n * rate;
-    out->clamped = 0;
-    if (!is_eepa && rules->clamp_normal && out->fn_total < 0.0) {
-        out->fn_total = 0.0;
-        out->clamped = 1;
-    }
+    double fn_total = out->fn_elastic + pp->damp_normal * root_mk_n * rate;
+    bool clamp = !is_eepa && rules->clamp_normal && fn_total < 0.0;
+    out->fn_total = clamp ? 0.0 : fn_total;
+    out->clamped = clamp ? 1.0 : 0.0;
 
     double v_t[3];
     dt_tangential_part(g->v_rel, g->n, v_t);
@@ -81,12 +84,19 @@ __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_p
                                       coulomb, coulomb_total, dt, out->f_t);
 
     out->moment[0] = out->moment[1] = out->moment[2] = 0.0;
-    if (rolling && pp->has_rolling) {
+    if (rolling) {
+        /* computed for every contact, kept where the pair has rolling
+        ** resistance (its history stays untouched elsewhere) */
         double basis = rules->limit_includes_damping ? fabs(out->fn_total)
                                                      : out->fn_elastic - f_min;
         double limit = pp->rolling_friction * g->r_eff * basis;
-        dt_rolling_moment(rules, mem.rolling, g->n, g->w_rel, k_t, g->r_eff, limit, dt);
-        for (int c = 0; c < 3; c++) out->moment[c] = mem.rolling[c];
+        double moment[3] = {mem.rolling[0], mem.rolling[1], mem.rolling[2]};
+        dt_rolling_moment(rules, moment, g->n, g->w_rel, k_t, g->r_eff, limit, dt);
+        bool on = pp->has_rolling;
+        for (int c = 0; c < 3; c++) {
+            mem.rolling[c] = on ? moment[c] : mem.rolling[c];
+            out->moment[c] = on ? moment[c] : 0.0;
+        }
     }
 }
 

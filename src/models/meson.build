@@ -1,1 +1,1 @@
-demtrace_sources += files('material.c', 'conventions.c')
+demtrace_sources += files('material.c')

@@ -11,13 +11,16 @@
 #include "engine/world_impl.h"
 #include "models/vec3.h"
 
-/* moment: the stored M on i, updated in place. */
+/* moment: the stored M on i, updated in place. Selects, not branches (see
+** vec3.h), so that the law vectorises. */
 __attribute__((always_inline)) static inline void dt_rolling_moment(const dt_convention_rules *rules,
                                      double moment[3], const double n[3],
                                      const double w_rel[3], double k_t,
                                      double r_eff, double limit, double dt)
 {
-    if (rules->rotate_rolling) dt_rotate_into_plane(moment, n);
+    double rotated[3] = {moment[0], moment[1], moment[2]};
+    dt_rotate_into_plane(rotated, n);
+    for (int c = 0; c < 3; c++) moment[c] = rules->rotate_rolling ? rotated[c] : moment[c];
     double bend[3];
     dt_tangential_part(w_rel, n, bend);
     double k_r = k_t * r_eff * r_eff;

@@ -20,8 +20,10 @@
 /* history: S (force) or xi (displacement); v_t: tangential relative velocity
 ** of i at the contact; limit_elastic = mu_s (F_n^elastic - F_min) and
 ** limit_total = mu_s |F_n| (damping included): the Coulomb limits of the two
-** conventions; returns 1 when the contact slides. */
-__attribute__((always_inline)) static inline int dt_tangential_force(const dt_convention_rules *rules,
+** conventions; returns 1 when the contact slides, else 0. The rules are
+** compile-time constants in the kernels (engine/contact_batch.c), and the
+** rest is written as selects (see vec3.h) so that the law vectorises. */
+__attribute__((always_inline)) static inline double dt_tangential_force(const dt_convention_rules *rules,
                                       double history[3], const double n[3],
                                       const double v_t[3], double k_t,
                                       double damping, double limit_elastic,
@@ -32,7 +34,7 @@ __attribute__((always_inline)) static inline int dt_tangential_force(const dt_co
     if (!rules->displacement_history) {
         dt_rotate_into_plane(history, n);
         for (int c = 0; c < 3; c++) history[c] -= k_t * v_t[c] * dt;
-        int slides = dt_limit_length(history, limit_elastic > 0.0 ? limit_elastic : 0.0);
+        double slides = dt_limit_length(history, limit_elastic > 0.0 ? limit_elastic : 0.0);
         for (int c = 0; c < 3; c++) f_t[c] = history[c] + viscous[c];
         return slides;
     }
@@ -43,16 +45,13 @@ __attribute__((always_inline)) static inline int dt_tangential_force(const dt_co
     double spring[3] = {-k_t * history[0], -k_t * history[1], -k_t * history[2]};
     double limit = rules->limit_includes_damping ? limit_total : limit_elastic;
     double spring2 = dt_dot3(spring, spring);
-    if (spring2 > limit * limit) {
-        double ratio = limit / sqrt(spring2);
-        for (int c = 0; c < 3; c++) {
-            f_t[c] = spring[c] * ratio;
-            history[c] *= ratio;
-        }
-        return 1;
+    bool slides = spring2 > limit * limit;
+    double ratio = limit / sqrt(spring2);
+    for (int c = 0; c < 3; c++) {
+        f_t[c] = slides ? spring[c] * ratio : spring[c] + viscous[c];
+        history[c] = slides ? history[c] * ratio : history[c];
     }
-    for (int c = 0; c < 3; c++) f_t[c] = spring[c] + viscous[c];
-    return 0;
+    return slides ? 1.0 : 0.0;
 }
 
 #endif

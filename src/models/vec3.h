@@ -7,6 +7,7 @@
 #define DT_MODELS_VEC3_H
 
 #include <math.h>
+#include <stdbool.h>
 
 #define DT_VEC3_INLINE __attribute__((always_inline)) static inline
 
@@ -29,27 +30,37 @@ DT_VEC3_INLINE void dt_tangential_part(const double v[3], const double n[3], dou
     for (int c = 0; c < 3; c++) out[c] = v[c] - along * n[c];
 }
 
+/* The two helpers below are written without branches: every value is
+** computed in every case and the case's result is then selected, so that
+** the contact law vectorises over a batch of contacts (forces.c). A select
+** picks exactly the value the branch would have produced, so the bits are
+** those of the branching code; the unselected values (a division by zero,
+** say) are discarded, and no floating-point trap is ever enabled. */
+
 /* Carry a stored vector into the tangent plane of n keeping its length (the
-** spec's `rotate`); a vector along n has no tangent direction and becomes 0. */
+** spec's `rotate`); a vector along n has no tangent direction and becomes 0;
+** a zero vector stays as it is. */
 DT_VEC3_INLINE void dt_rotate_into_plane(double v[3], const double n[3])
 {
     double old2 = dt_dot3(v, v);
-    if (old2 == 0.0) return;
     double t[3];
     dt_tangential_part(v, n, t);
     double new2 = dt_dot3(t, t);
-    double scale = new2 > 0.0 ? sqrt(old2 / new2) : 0.0;
-    for (int c = 0; c < 3; c++) v[c] = t[c] * scale;
+    double scale = sqrt(old2 / new2);
+    scale = new2 > 0.0 ? scale : 0.0;
+    bool unchanged = old2 == 0.0;
+    for (int c = 0; c < 3; c++) v[c] = unchanged ? v[c] : t[c] * scale;
 }
 
 /* Scale v down to length `limit` when longer; returns 1 when it did. */
-DT_VEC3_INLINE int dt_limit_length(double v[3], double limit)
+DT_VEC3_INLINE double dt_limit_length(double v[3], double limit)
 {
     double len2 = dt_dot3(v, v);
-    if (len2 <= limit * limit) return 0;
-    double scale = limit > 0.0 ? limit / sqrt(len2) : 0.0;
-    for (int c = 0; c < 3; c++) v[c] *= scale;
-    return 1;
+    bool longer = !(len2 <= limit * limit);
+    double scale = limit / sqrt(len2);
+    scale = limit > 0.0 ? scale : 0.0;
+    for (int c = 0; c < 3; c++) v[c] = longer ? v[c] * scale : v[c];
+    return longer ? 1.0 : 0.0;
 }
 
 #endif

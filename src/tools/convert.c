@@ -8,6 +8,7 @@
 */
 #include "demtrace/convert.h"
 #include "engine/world_impl.h"
+#include "models/conventions.h"
 #include "scene/json_read.h"
 #include "scene/scene_internal.h"
 #include "scene/text.h"

@@ -3,13 +3,20 @@
 ** details in which codes differ for the "same" model, one row per code.
 ** Where a code's behaviour is not documented publicly the row follows edem;
 ** docs/conventions.md says which entries those are.
+**
+** A header, not a source file: the force kernels are compiled once per row
+** (engine/contact_batch.c), and the compiler must see the row's values to
+** drop the code a convention does not use.
 */
+#ifndef DT_MODELS_CONVENTIONS_H
+#define DT_MODELS_CONVENTIONS_H
+
 #include "engine/world_impl.h"
 
 /* sqrt(5/6) rounded to double. */
 #define SQRT_5_6 0.9128709291752769
 
-const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
+static const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
     [DT_CONVENTION_EDEM] = {
         .damping_factor = SQRT_5_6,
         .displacement_history = false,
@@ -32,3 +39,5 @@ const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
         .clamp_normal = false,
     },
 };
+
+#endif

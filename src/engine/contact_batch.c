@@ -1,0 +1,122 @@
+/*
+** The vector loops over a contact batch (contact_batch.h).
+**
+** Each loop is compiled for three instruction sets (x86-64's SSE2
+** baseline, AVX2 and AVX-512) and the best one the machine has is picked
+** once at load time; elsewhere it is compiled once for the target. The
+** loops hold no branches on lane data (the law is written with selects),
+** which is what lets the compiler vectorise them; -ffp-contract=off keeps
+** every multiply and add separate in every instruction set.
+*/
+#include "engine/contact_batch.h"
+
+#include <math.h>
+
+#include "models/contact_law.h"
+#include "models/conventions.h"
+#include "models/vec3.h"
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define DT_VECTOR_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define DT_VECTOR_CLONES
+#endif
+
+DT_VECTOR_CLONES void dt_batch_pair_geometry(dt_contact_batch *b)
+{
+    for (int l = 0; l < b->count; l++) {
+        double d[3] = {b->nx[l], b->ny[l], b->nz[l]};
+        double ri = b->ri[l], rj = b->rj[l], sum = ri + rj;
+        double dist = sqrt(dt_dot3(d, d)), inv_dist = 1.0 / dist;
+        double n[3] = {d[0] * inv_dist, d[1] * inv_dist, d[2] * inv_dist};
+        double overlap = sum - dist;
+        double mi = b->mi[l], mj = b->mj[l];
+        double arm_i = ri - 0.5 * overlap, arm_j = rj - 0.5 * overlap;
+        double wi[3] = {b->wx[l], b->wy[l], b->wz[l]}, wj[3] = {b->wjx[l], b->wjy[l], b->wjz[l]};
+        double wi_n[3], wj_n[3];
+        dt_cross3(wi, n, wi_n);
+        dt_cross3(wj, n, wj_n);
+        b->nx[l] = n[0]; b->ny[l] = n[1]; b->nz[l] = n[2];
+        b->overlap[l] = overlap;
+        b->r_eff[l] = ri * rj / sum;
+        b->m_eff[l] = mi * mj / (mi + mj);
+        b->arm_i[l] = arm_i;
+        b->arm_j[l] = arm_j;
+        b->vx[l] = b->vx[l] + arm_i * wi_n[0] + arm_j * wj_n[0];
+        b->vy[l] = b->vy[l] + arm_i * wi_n[1] + arm_j * wj_n[1];
+        b->vz[l] = b->vz[l] + arm_i * wi_n[2] + arm_j * wj_n[2];
+        b->wx[l] = wi[0] - wj[0]; b->wy[l] = wi[1] - wj[1]; b->wz[l] = wi[2] - wj[2];
+    }
+}
+
+/* The law in every lane, for constant (convention, eepa, rolling). */
+__attribute__((always_inline)) static inline void batch_law(const dt_world *world, dt_contact_list *list,
+                                                            dt_contact_batch *restrict b,
+                                                            const dt_convention_rules *rules, const bool eepa,
+                                                            const bool rolling)
+{
+    /* restrict: the pair table and the batch never overlap, which the
+    ** vectoriser must know to gather from the table */
+    const dt_pair_params *restrict params = world->params;
+    const double dt = world->dt;
+    for (int l = 0; l < b->count; l++) {
+        dt_contact_geometry g = {
+            .n = {b->nx[l], b->ny[l], b->nz[l]},
+            .overlap = b->overlap[l], .r_eff = b->r_eff[l], .m_eff = b->m_eff[l],
+            .v_rel = {b->vx[l], b->vy[l], b->vz[l]},
+            .w_rel = {b->wx[l], b->wy[l], b->wz[l]},
+        };
+        double spring[3] = {b->sx[l], b->sy[l], b->sz[l]};
+        double moment[3] = {0.0, 0.0, 0.0};
+        if (rolling) { moment[0] = b->rx[l]; moment[1] = b->ry[l]; moment[2] = b->rz[l]; }
+        dt_contact_memory mem = {spring, moment, eepa ? &list->eepa[b->contact[l]] : NULL};
+        dt_contact_result r;
+        dt_contact_law(&params[b->params[l]], rules, &g, mem, dt, eepa, rolling, &r);
+        double n_ft[3];
+        dt_cross3(g.n, r.f_t, n_ft);
+        double arm_i = b->arm_i[l], arm_j = b->arm_j[l];
+        b->fx[l] = -r.fn_total * g.n[0] + r.f_t[0];
+        b->fy[l] = -r.fn_total * g.n[1] + r.f_t[1];
+        b->fz[l] = -r.fn_total * g.n[2] + r.f_t[2];
+        b->tix[l] = arm_i * n_ft[0] + r.moment[0];
+        b->tiy[l] = arm_i * n_ft[1] + r.moment[1];
+        b->tiz[l] = arm_i * n_ft[2] + r.moment[2];
+        b->tjx[l] = arm_j * n_ft[0] - r.moment[0];
+        b->tjy[l] = arm_j * n_ft[1] - r.moment[1];
+        b->tjz[l] = arm_j * n_ft[2] - r.moment[2];
+        b->fn_elastic[l] = r.fn_elastic;
+        b->fn_total[l] = r.fn_total;
+        b->slides[l] = r.slides;
+        b->clamps[l] = r.clamped;
+        b->sx[l] = spring[0]; b->sy[l] = spring[1]; b->sz[l] = spring[2];
+        if (rolling) { b->rx[l] = moment[0]; b->ry[l] = moment[1]; b->rz[l] = moment[2]; }
+    }
+}
+
+#define DT_BATCH_LAW(name, convention, eepa, rolling)                                           \
+    DT_VECTOR_CLONES static void name(const dt_world *world, dt_contact_list *list,             \
+                                      dt_contact_batch *batch)                                  \
+    {                                                                                           \
+        batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling);         \
+    }
+/* The four (eepa, rolling) kernels of one convention, and their table row. */
+#define DT_BATCH_LAWS(tag, convention)                                                          \
+    DT_BATCH_LAW(tag##_hertz, convention, false, false)                                         \
+    DT_BATCH_LAW(tag##_hertz_rolling, convention, false, true)                                  \
+    DT_BATCH_LAW(tag##_eepa, convention, true, false)                                           \
+    DT_BATCH_LAW(tag##_eepa_rolling, convention, true, true)
+DT_BATCH_LAWS(edem, DT_CONVENTION_EDEM)
+DT_BATCH_LAWS(pfc, DT_CONVENTION_PFC)
+DT_BATCH_LAWS(liggghts, DT_CONVENTION_LIGGGHTS)
+
+/* Indexed by [convention][has_eepa][has_rolling]. */
+static const dt_batch_law law_table[DT_CONVENTION_COUNT][2][2] = {
+    [DT_CONVENTION_EDEM] = {{edem_hertz, edem_hertz_rolling}, {edem_eepa, edem_eepa_rolling}},
+    [DT_CONVENTION_PFC] = {{pfc_hertz, pfc_hertz_rolling}, {pfc_eepa, pfc_eepa_rolling}},
+    [DT_CONVENTION_LIGGGHTS] = {{liggghts_hertz, liggghts_hertz_rolling}, {liggghts_eepa, liggghts_eepa_rolling}},
+};
+
+dt_batch_law dt_batch_law_for(const dt_world *world)
+{
+    return law_table[world->scene->convention][world->has_eepa][world->has_rolling];
+}
