@@ -1,26 +1,17 @@
 /*
-** The vector loops over a contact batch (contact_batch.h).
-**
-** Each loop is compiled for three instruction sets (x86-64's SSE2
-** baseline, AVX2 and AVX-512) and the best one the machine has is picked
-** once at load time; elsewhere it is compiled once for the target. The
-** loops hold no branches on lane data (the law is written with selects),
-** which is what lets the compiler vectorise them; -ffp-contract=off keeps
-** every multiply and add separate in every instruction set.
+** The vector loops over a contact batch (contact_batch.h), each compiled
+** for three instruction sets (engine/vector_clones.h). The loops hold no
+** branches on lane data (the law is written with selects), which is what
+** lets the compiler vectorise them.
 */
 #include "engine/contact_batch.h"
+#include "engine/vector_clones.h"
 
 #include <math.h>
 
 #include "models/contact_law.h"
 #include "models/conventions.h"
 #include "models/vec3.h"
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define DT_VECTOR_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
-#else
-#define DT_VECTOR_CLONES
-#endif
 
 DT_VECTOR_CLONES void dt_batch_pair_geometry(dt_contact_batch *b)
 {

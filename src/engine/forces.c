@@ -80,6 +80,14 @@ __attribute__((always_inline)) static inline void add_contact_to_i(dt_particles 
     add_to_particle(p, list->i[k], &list->force[3 * k], &list->torque_i[3 * k], atomic);
 }
 
+/* Contact k's force and torque on i added to i's running sum. */
+__attribute__((always_inline)) static inline void add_slot(double f[3], double t[3], const dt_contact_list *list, int k)
+{
+    const double *fk = &list->force[3 * k], *tk = &list->torque_i[3 * k];
+    f[0] += fk[0]; f[1] += fk[1]; f[2] += fk[2];
+    t[0] += tk[0]; t[1] += tk[1]; t[2] += tk[2];
+}
+
 void dt_gravity_only_range(dt_world *world, int begin, int end)
 {
     dt_particles *p = &world->particles;
@@ -96,7 +104,7 @@ void dt_gravity_only_range(dt_world *world, int begin, int end)
 typedef struct force_output {
     dt_contact_batch *pairs, *walls;
     dt_batch_law law;
-    uint64_t slides, clamps;
+    double slides, clamps;   /* counts (exact in a double), summed from the lanes' 0 and 1 */
     unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
 } force_output;
 
@@ -112,17 +120,32 @@ __attribute__((always_inline)) static inline void gather_history(dt_contact_batc
     }
 }
 
-/* Particle pair k: into the next lane of the pairs' batch when it touches
-** (the batch has room), its slots cleared when it stopped touching;
-** returns whether it touches. */
-__attribute__((always_inline)) static inline bool collect_pair(dt_world *world, int k, const bool rolling,
-                                                               dt_contact_batch *b)
+/* What every pair of row i reads of particle i, loaded once per row (the
+** compiler cannot keep it in registers itself: the batch's stores might,
+** as far as it knows, overwrite the particle arrays). */
+typedef struct row_particle {
+    int i, material;
+    double x[3], v[3], w[3], radius, mass;
+} row_particle;
+
+__attribute__((always_inline)) static inline row_particle load_row_particle(const dt_particles *p, int i)
+{
+    row_particle r = {i, p->material[i], {p->px[i], p->py[i], p->pz[i]}, {p->vx[i], p->vy[i], p->vz[i]},
+                      {p->wx[i], p->wy[i], p->wz[i]}, p->radius[i], p->mass[i]};
+    return r;
+}
+
+/* Particle pair k of row `a`: into the next lane of the pairs' batch when
+** it touches (the batch has room), its slots cleared when it stopped
+** touching; returns whether it touches. */
+__attribute__((always_inline)) static inline bool collect_pair(dt_world *world, const row_particle *a, int k,
+                                                               const bool rolling, dt_contact_batch *b)
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp;
-    int i = pp->i[k], j = pp->j[k];
-    double d[3] = {p->px[j] - p->px[i], p->py[j] - p->py[i], p->pz[j] - p->pz[i]};
-    double ri = p->radius[i], rj = p->radius[j], sum = ri + rj;
+    int j = pp->j[k];
+    double d[3] = {p->px[j] - a->x[0], p->py[j] - a->x[1], p->pz[j] - a->x[2]};
+    double ri = a->radius, rj = p->radius[j], sum = ri + rj;
     double d2 = dt_dot3(d, d);
     /* written so that a NaN distance counts as apart: a non-finite particle
     ** must not spread into its partners before the check names it */
@@ -132,12 +155,12 @@ __attribute__((always_inline)) static inline bool collect_pair(dt_world *world, 
     }
     int l = b->count++;
     b->contact[l] = k;
-    b->params[l] = p->material[i] * world->material_count + p->material[j];
+    b->params[l] = a->material * world->material_count + p->material[j];
     b->nx[l] = d[0]; b->ny[l] = d[1]; b->nz[l] = d[2];
     b->ri[l] = ri; b->rj[l] = rj;
-    b->mi[l] = p->mass[i]; b->mj[l] = p->mass[j];
-    b->vx[l] = p->vx[i] - p->vx[j]; b->vy[l] = p->vy[i] - p->vy[j]; b->vz[l] = p->vz[i] - p->vz[j];
-    b->wx[l] = p->wx[i]; b->wy[l] = p->wy[i]; b->wz[l] = p->wz[i];
+    b->mi[l] = a->mass; b->mj[l] = p->mass[j];
+    b->vx[l] = a->v[0] - p->vx[j]; b->vy[l] = a->v[1] - p->vy[j]; b->vz[l] = a->v[2] - p->vz[j];
+    b->wx[l] = a->w[0]; b->wy[l] = a->w[1]; b->wz[l] = a->w[2];
     b->wjx[l] = p->wx[j]; b->wjy[l] = p->wy[j]; b->wjz[l] = p->wz[j];
     gather_history(b, l, pp, k, rolling);
     return true;
@@ -145,15 +168,15 @@ __attribute__((always_inline)) static inline bool collect_pair(dt_world *world, 
 
 /* Wall contact k of particle i: its geometry into the next lane of the
 ** walls' batch when it touches, as collect_pair. */
-__attribute__((always_inline)) static inline bool collect_wall(dt_world *world, int i, int k, const bool rolling,
-                                                               dt_contact_batch *b)
+__attribute__((always_inline)) static inline bool collect_wall(dt_world *world, const row_particle *a, int k,
+                                                               const bool rolling, dt_contact_batch *b)
 {
-    dt_particles *p = &world->particles;
     dt_contact_list *pw = &world->pw;
     const dt_wall *wall = &world->walls[pw->j[k]];
-    double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
+    const double *x = a->x;
+    double nearest[3];
     double distance = dt_wall_nearest_point(wall, x, nearest);
-    double ri = p->radius[i];
+    double ri = a->radius;
     if (!(distance < ri)) {
         if (pw->touching[k]) dt_contact_clear(pw, k);
         return false;
@@ -166,21 +189,22 @@ __attribute__((always_inline)) static inline bool collect_wall(dt_world *world, 
         for (int c = 0; c < 3; c++) n[c] = (nearest[c] - x[c]) * inv;
     }
     double overlap = ri - distance, arm = ri - 0.5 * overlap;
-    double wi[3] = {p->wx[i], p->wy[i], p->wz[i]}, wi_n[3];
+    const double *wi = a->w;
+    double wi_n[3];
     dt_cross3(wi, n, wi_n);
-    int wall_material = wall->material >= 0 ? wall->material : p->material[i];
+    int wall_material = wall->material >= 0 ? wall->material : a->material;
     int l = b->count++;
     b->contact[l] = k;
-    b->params[l] = p->material[i] * world->material_count + wall_material;
+    b->params[l] = a->material * world->material_count + wall_material;
     b->nx[l] = n[0]; b->ny[l] = n[1]; b->nz[l] = n[2];
     b->overlap[l] = overlap;
     b->r_eff[l] = ri;
-    b->m_eff[l] = p->mass[i];
+    b->m_eff[l] = a->mass;
     b->arm_i[l] = arm;
     b->arm_j[l] = 0.0;
-    b->vx[l] = p->vx[i] + arm * wi_n[0] - wall->velocity[0];
-    b->vy[l] = p->vy[i] + arm * wi_n[1] - wall->velocity[1];
-    b->vz[l] = p->vz[i] + arm * wi_n[2] - wall->velocity[2];
+    b->vx[l] = a->v[0] + arm * wi_n[0] - wall->velocity[0];
+    b->vy[l] = a->v[1] + arm * wi_n[1] - wall->velocity[1];
+    b->vz[l] = a->v[2] + arm * wi_n[2] - wall->velocity[2];
     b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
     gather_history(b, l, pw, k, rolling);
     return true;
@@ -196,8 +220,8 @@ __attribute__((always_inline)) static inline void evaluate_batch(const dt_world 
     out->law(world, list, b);
     for (int l = 0; l < b->count; l++) {
         int k = b->contact[l];
-        out->slides += (uint64_t)b->slides[l];
-        out->clamps += (uint64_t)b->clamps[l];
+        out->slides += b->slides[l];
+        out->clamps += b->clamps[l];
         double *f = &list->force[3 * k], *ti = &list->torque_i[3 * k], *s = &list->spring[3 * k];
         f[0] = b->fx[l]; f[1] = b->fy[l]; f[2] = b->fz[l];
         ti[0] = b->tix[l]; ti[1] = b->tiy[l]; ti[2] = b->tiz[l];
@@ -281,18 +305,18 @@ static void rebalance_rows(dt_world *world, int workers)
 }
 
 /* Collect pair k, evaluating the batches first when the pairs' is full. */
-__attribute__((always_inline)) static inline bool collect_pair_room(dt_world *world, int k, const bool rolling,
-                                                                    force_output *out)
+__attribute__((always_inline)) static inline bool collect_pair_room(dt_world *world, const row_particle *a, int k,
+                                                                    const bool rolling, force_output *out)
 {
     if (out->pairs->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
-    return collect_pair(world, k, rolling, out->pairs);
+    return collect_pair(world, a, k, rolling, out->pairs);
 }
 
-__attribute__((always_inline)) static inline bool collect_wall_room(dt_world *world, int i, int k,
+__attribute__((always_inline)) static inline bool collect_wall_room(dt_world *world, const row_particle *a, int k,
                                                                     const bool rolling, force_output *out)
 {
     if (out->walls->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
-    return collect_wall(world, i, k, rolling, out->walls);
+    return collect_wall(world, a, k, rolling, out->walls);
 }
 
 /* Deterministic phase A: worker w's outgoing pairs into their slots, and
@@ -304,11 +328,15 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
     const dt_contact_list *pp = &world->pp;
     int32_t *outgoing = (int32_t *)work->outgoing.data;
     work->outgoing_count = 0;
-    for (int i = begin; i < end; i++)
-        for (int k = pp->start[i + 1] - 1; k >= pp->start[i] && pp->j[k] >= end; k--) {
-            collect_pair_room(world, k, rolling, out);
+    for (int i = begin; i < end; i++) {
+        int k = pp->start[i + 1] - 1;
+        if (k < pp->start[i] || pp->j[k] < end) continue;
+        row_particle a = load_row_particle(&world->particles, i);
+        for (; k >= pp->start[i] && pp->j[k] >= end; k--) {
+            collect_pair_room(world, &a, k, rolling, out);
             outgoing[work->outgoing_count++] = k;
         }
+    }
     evaluate_batches(world, rolling, out);
 }
 
@@ -322,18 +350,23 @@ __attribute__((always_inline)) static inline void sum_rows(dt_world *world, int 
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
     unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
     for (int i = first; i < last; i++) {
+        /* i's sum stays in registers over its row: the same additions in
+        ** the same order as adding into the arrays */
+        double f[3] = {p->fx[i], p->fy[i], p->fz[i]}, t[3] = {p->tx[i], p->ty[i], p->tz[i]};
         for (int k = pp->start[i]; k < pp->start[i + 1]; k++) {
             if (!pp->touching[k]) continue;
-            add_contact_to_i(p, pp, k, false);
+            add_slot(f, t, pp, k);
             if (pp->j[k] < end) add_pair_to_j(p, pp, k, false);
             if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
         }
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
             if (!pw->touching[k]) continue;
-            add_contact_to_i(p, pw, k, false);
+            add_slot(f, t, pw, k);
             if (wall_record)
                 wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, wall_record);
         }
+        p->fx[i] = f[0]; p->fy[i] = f[1]; p->fz[i] = f[2];
+        p->tx[i] = t[0]; p->ty[i] = t[1]; p->tz[i] = t[2];
     }
     out->pair_record = pair_record;
     out->wall_record = wall_record;
@@ -363,9 +396,10 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
     while (row < end) {
         int first = row;
         do {
+            row_particle a = load_row_particle(p, row);
             for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++)
-                collect_pair_room(world, k, rolling, out);
-            for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, row, k, rolling, out);
+                collect_pair_room(world, &a, k, rolling, out);
+            for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, &a, k, rolling, out);
             row++;
         } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
                  out->walls->count + (pw->start[row + 1] - pw->start[row]) <= DT_BATCH_LANES);
@@ -407,14 +441,18 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
     dt_contact_list *pw = &world->pw;
     for (int k = pairs_begin; k < pairs_end; k++) {
         if (out->pairs->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
-        collect_pair(world, k, rolling, out->pairs);
+        row_particle a = load_row_particle(&world->particles, world->pp.i[k]);
+        collect_pair(world, &a, k, rolling, out->pairs);
     }
     add_batches_atomically(world, eepa, rolling, out);
-    for (int i = begin; i < end; i++)
+    for (int i = begin; i < end; i++) {
+        if (pw->start[i] == pw->start[i + 1]) continue;
+        row_particle a = load_row_particle(&world->particles, i);
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
             if (out->walls->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
-            collect_wall(world, i, k, rolling, out->walls);
+            collect_wall(world, &a, k, rolling, out->walls);
         }
+    }
     add_batches_atomically(world, eepa, rolling, out);
 }
 
@@ -521,8 +559,8 @@ static void run_phase(void *context, int worker, int workers)
     double started = task->timed ? seconds_now() : 0.0;
     task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
     if (task->timed) world->force_work[worker].seconds = seconds_now() - started;
-    world->worker[worker].slides += out.slides;
-    world->worker[worker].clamps += out.clamps;
+    world->worker[worker].slides += (uint64_t)out.slides;
+    world->worker[worker].clamps += (uint64_t)out.clamps;
 }
 
 int dt_forces_evaluate(dt_world *world, bool keep_records)

@@ -40,33 +40,9 @@ extern const dt_integrator dt_velocity_verlet;
 const dt_integrator *dt_integrator_for(dt_integrator_kind kind);
 
 /* v += a h and omega += alpha h for particles [begin, end). */
-static inline void dt_kick(dt_particles *p, int begin, int end, double h)
-{
-    for (int k = begin; k < end; k++) {
-        double s = p->inv_mass[k] * h;
-        p->vx[k] += p->fx[k] * s;
-        p->vy[k] += p->fy[k] * s;
-        p->vz[k] += p->fz[k] * s;
-        double r = p->inv_inertia[k] * h;
-        p->wx[k] += p->tx[k] * r;
-        p->wy[k] += p->ty[k] * r;
-        p->wz[k] += p->tz[k] * r;
-    }
-}
+void dt_kick(dt_particles *p, int begin, int end, double h);
 
 /* x += v h; returns the largest squared displacement since the last build. */
-static inline double dt_drift(dt_particles *p, int begin, int end, double h)
-{
-    double max2 = 0.0;
-    for (int k = begin; k < end; k++) {
-        p->px[k] += p->vx[k] * h;
-        p->py[k] += p->vy[k] * h;
-        p->pz[k] += p->vz[k] * h;
-        double dx = p->px[k] - p->ref_x[k], dy = p->py[k] - p->ref_y[k], dz = p->pz[k] - p->ref_z[k];
-        double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 > max2) max2 = d2;
-    }
-    return max2;
-}
+double dt_drift(dt_particles *p, int begin, int end, double h);
 
 #endif
