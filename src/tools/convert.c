@@ -3,7 +3,7 @@
 ** convention to another (see include/demtrace/convert.h).
 **
 ** Everything a convention changes is read from the conventions table
-** (src/models/conventions.c), so the converter and the engine cannot
+** (src/models/conventions.h), so the converter and the engine cannot
 ** disagree about a damping factor or a clamp.
 */
 #include "demtrace/convert.h"
