@@ -123,7 +123,10 @@ def test_report_in_headless_chromium(tmp):
     assert d["missing"] == [] and c["missing"] == [], (d["missing"], c["missing"])
     # the KPI table holds the trace's values, to the bit
     finals = trace_finals(GOLDEN_D)
-    assert len(finals) == 4 and set(d["kpis"]) == set(finals), d["kpis"]
+    assert set(finals) == {"bulk_density.before_opening", "kinetic_energy_density.before_opening",
+                           "mass_lower_compartment.before_opening", "voidage.before_opening",
+                           "mass_lower_compartment.end"}, finals
+    assert set(d["kpis"]) == set(finals), d["kpis"]
     for name, value in finals.items():
         assert d["kpis"][name] == [repr(value)], (name, d["kpis"][name], value)
     assert d["runs"] == 1
