@@ -135,9 +135,12 @@ __attribute__((always_inline)) static inline row_particle load_row_particle(cons
     return r;
 }
 
-/* Particle pair k of row `a`: into the next lane of the pairs' batch when
-** it touches (the batch has room), its slots cleared when it stopped
-** touching; returns whether it touches. */
+/* Particle pair k of row `a` into the next lane of the pairs' batch (which
+** has room); the lane is kept, the count advanced, only when the pair
+** touches. Whether a pair touches follows no pattern a branch predictor
+** can learn, and the branch on it cost more than gathering a lane that is
+** then dropped. A pair that stopped touching has its slots cleared (a rare
+** branch). Returns whether it touches. */
 __attribute__((always_inline)) static inline bool collect_pair(dt_world *world, const row_particle *a, int k,
                                                                const bool rolling, dt_contact_batch *b)
 {
@@ -149,11 +152,10 @@ __attribute__((always_inline)) static inline bool collect_pair(dt_world *world, 
     double d2 = dt_dot3(d, d);
     /* written so that a NaN distance counts as apart: a non-finite particle
     ** must not spread into its partners before the check names it */
-    if (!(d2 < sum * sum)) {
-        if (pp->touching[k]) dt_contact_clear(pp, k);
-        return false;
-    }
-    int l = b->count++;
+    bool touches = d2 < sum * sum;
+    if (!touches & (pp->touching[k] != 0)) dt_contact_clear(pp, k);
+    int l = b->count;
+    b->count = l + touches;
     b->contact[l] = k;
     b->params[l] = a->material * world->material_count + p->material[j];
     b->nx[l] = d[0]; b->ny[l] = d[1]; b->nz[l] = d[2];
@@ -163,7 +165,7 @@ __attribute__((always_inline)) static inline bool collect_pair(dt_world *world, 
     b->wx[l] = a->w[0]; b->wy[l] = a->w[1]; b->wz[l] = a->w[2];
     b->wjx[l] = p->wx[j]; b->wjy[l] = p->wy[j]; b->wjz[l] = p->wz[j];
     gather_history(b, l, pp, k, rolling);
-    return true;
+    return touches;
 }
 
 /* Wall contact k of particle i: its geometry into the next lane of the
@@ -341,22 +343,33 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
 }
 
 /* Deterministic phase B, rows [first, last) once their contacts are in their
-** slots: each particle's sum in the canonical order (the top of the file). */
+** slots: each particle's sum in the canonical order (the top of the file).
+** live: the block's touching inner pairs, in list order. */
 __attribute__((always_inline)) static inline void sum_rows(dt_world *world, int first, int last, int end,
+                                                           const int32_t *live, int live_count,
                                                            const bool eepa, const bool rolling,
                                                            force_output *out)
 {
     dt_particles *p = &world->particles;
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
     unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
+    int c = 0;
     for (int i = first; i < last; i++) {
         /* i's sum stays in registers over its row: the same additions in
         ** the same order as adding into the arrays */
         double f[3] = {p->fx[i], p->fy[i], p->fz[i]}, t[3] = {p->tx[i], p->ty[i], p->tz[i]};
-        for (int k = pp->start[i]; k < pp->start[i + 1]; k++) {
+        for (; c < live_count && pp->i[live[c]] == i; c++) {
+            int k = live[c];
+            add_slot(f, t, pp, k);
+            add_pair_to_j(p, pp, k, false);
+            if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+        }
+        /* then the outgoing pairs, the row's tail (j >= end), evaluated in phase A */
+        int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end;
+        while (k > row_start && pp->j[k - 1] >= end) k--;
+        for (; k < row_end; k++) {
             if (!pp->touching[k]) continue;
             add_slot(f, t, pp, k);
-            if (pp->j[k] < end) add_pair_to_j(p, pp, k, false);
             if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
         }
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
@@ -392,19 +405,22 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
             if (pp->j[k] >= begin && pp->j[k] < end && pp->touching[k]) add_pair_to_j(p, pp, k, false);
         }
     }
+    int32_t *live = (int32_t *)world->force_work[worker].live.data;
     int row = begin;
     while (row < end) {
-        int first = row;
+        int first = row, live_count = 0;
         do {
             row_particle a = load_row_particle(p, row);
-            for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++)
-                collect_pair_room(world, &a, k, rolling, out);
+            for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++) {
+                live[live_count] = k;
+                live_count += collect_pair_room(world, &a, k, rolling, out);
+            }
             for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, &a, k, rolling, out);
             row++;
         } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
                  out->walls->count + (pw->start[row + 1] - pw->start[row]) <= DT_BATCH_LANES);
         evaluate_batches(world, rolling, out);
-        sum_rows(world, first, row, end, eepa, rolling, out);
+        sum_rows(world, first, row, end, live, live_count, eepa, rolling, out);
     }
 }
 
@@ -504,7 +520,13 @@ typedef struct force_kernels {
                              dt_contact_records *records)                                           \
     {                                                                                               \
         (void)workers;                                                                              \
-        int begin = world->force_work[worker].first_row, end = world->force_work[worker].end_row;   \
+        dt_force_work *work = &world->force_work[worker];                                           \
+        int begin = work->first_row, end = work->end_row;                                           \
+        int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
+        if (dt_bytes_reserve(&work->live, sizeof(int32_t) * (size_t)pairs)) {                       \
+            work->failed = true;                                                                    \
+            return;                                                                                 \
+        }                                                                                           \
         start_records(records, dt_contact_record_bytes(rolling, eepa),                              \
                       world->pp.start[end] - world->pp.start[begin],                                \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
@@ -572,8 +594,8 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
         task.phase = k->schedule;
     } else {
         split_rows(world, workers);
+        for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
         if (workers > 1) {
-            for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
             task.phase = k->outgoing;
             dt_pool_run(world->pool, run_phase, &task);
             for (int w = 0; w < workers; w++)
@@ -583,6 +605,9 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
         task.timed = workers > 1;
     }
     dt_pool_run(world->pool, run_phase, &task);
+    if (!world->options.nondeterministic)
+        for (int w = 0; w < workers; w++)
+            if (world->force_work[w].failed) return -1;
     if (task.timed) rebalance_rows(world, workers);
     if (!task.keep_records) return 0;
     for (int w = 0; w < workers; w++)

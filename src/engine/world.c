@@ -259,6 +259,7 @@ void dt_world_destroy(dt_world *world)
     if (world->force_work)
         for (int w = 0; w < world->options.threads; w++) {
             dt_bytes_free(&world->force_work[w].outgoing);
+            dt_bytes_free(&world->force_work[w].live);
             free(world->force_work[w].batches);
         }
     free(world->force_work);

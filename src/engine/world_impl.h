@@ -90,6 +90,7 @@ typedef struct dt_force_work {
     double ideal_end;          /* scratch of the rebalancing */
     dt_bytes outgoing;         /* int32_t pair indices */
     int outgoing_count;
+    dt_bytes live;             /* int32_t: a block's touching inner pairs (forces.c) */
     bool failed;               /* out of memory */
     struct dt_contact_batch *batches;  /* [2]: particle pairs, wall contacts (forces.c) */
 } dt_force_work;
