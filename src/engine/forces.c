@@ -122,50 +122,58 @@ __attribute__((always_inline)) static inline void gather_history(dt_contact_batc
 
 /* What every pair of row i reads of particle i, loaded once per row (the
 ** compiler cannot keep it in registers itself: the batch's stores might,
-** as far as it knows, overwrite the particle arrays). */
+** as far as it knows, overwrite the particle arrays). A packed copy of all
+** particles for the partners' loads too was measured 4 % slower: the
+** settled bed's partners are already near in memory, and the copy costs a
+** pass per step. */
 typedef struct row_particle {
-    int i, material;
-    double x[3], v[3], w[3], radius, mass;
+    double x[3], v[3], w[3];
+    double radius, mass;
+    int32_t material, pad;
 } row_particle;
 
-__attribute__((always_inline)) static inline row_particle load_row_particle(const dt_particles *p, int i)
+__attribute__((always_inline)) static inline row_particle load_row_particle(const dt_world *world, int i)
 {
-    row_particle r = {i, p->material[i], {p->px[i], p->py[i], p->pz[i]}, {p->vx[i], p->vy[i], p->vz[i]},
-                      {p->wx[i], p->wy[i], p->wz[i]}, p->radius[i], p->mass[i]};
+    const dt_particles *p = &world->particles;
+    row_particle r = {{p->px[i], p->py[i], p->pz[i]}, {p->vx[i], p->vy[i], p->vz[i]},
+                      {p->wx[i], p->wy[i], p->wz[i]}, p->radius[i], p->mass[i], p->material[i], 0};
     return r;
 }
 
-/* Particle pair k of row `a` into the next lane of the pairs' batch (which
-** has room); the lane is kept, the count advanced, only when the pair
-** touches. Whether a pair touches follows no pattern a branch predictor
-** can learn, and the branch on it cost more than gathering a lane that is
-** then dropped. A pair that stopped touching has its slots cleared (a rare
-** branch). Returns whether it touches. */
-__attribute__((always_inline)) static inline bool collect_pair(dt_world *world, const row_particle *a, int k,
-                                                               const bool rolling, dt_contact_batch *b)
+/* Whether particle pair k of row `a` touches; a pair that stopped touching
+** has its slots cleared (a rarely taken branch). Written so that a NaN
+** distance counts as apart: a non-finite particle must not spread into its
+** partners before the check names it. */
+__attribute__((always_inline)) static inline bool pair_touches(dt_world *world, const row_particle *a, int k)
 {
-    dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp;
+    const dt_particles *p = &world->particles;
     int j = pp->j[k];
     double d[3] = {p->px[j] - a->x[0], p->py[j] - a->x[1], p->pz[j] - a->x[2]};
-    double ri = a->radius, rj = p->radius[j], sum = ri + rj;
-    double d2 = dt_dot3(d, d);
-    /* written so that a NaN distance counts as apart: a non-finite particle
-    ** must not spread into its partners before the check names it */
-    bool touches = d2 < sum * sum;
+    double sum = a->radius + p->radius[j];
+    bool touches = dt_dot3(d, d) < sum * sum;
     if (!touches & (pp->touching[k] != 0)) dt_contact_clear(pp, k);
-    int l = b->count;
-    b->count = l + touches;
+    return touches;
+}
+
+/* Touching particle pair k of row `a` into the next lane of the pairs'
+** batch, which has room. */
+__attribute__((always_inline)) static inline void gather_pair(dt_world *world, const row_particle *a, int k,
+                                                              const bool rolling, dt_contact_batch *b)
+{
+    const dt_contact_list *pp = &world->pp;
+    const dt_particles *p = &world->particles;
+    int j = pp->j[k];
+    int l = b->count++;
     b->contact[l] = k;
     b->params[l] = a->material * world->material_count + p->material[j];
-    b->nx[l] = d[0]; b->ny[l] = d[1]; b->nz[l] = d[2];
-    b->ri[l] = ri; b->rj[l] = rj;
+    b->nx[l] = p->px[j] - a->x[0]; b->ny[l] = p->py[j] - a->x[1]; b->nz[l] = p->pz[j] - a->x[2];
+    b->ri[l] = a->radius; b->rj[l] = p->radius[j];
     b->mi[l] = a->mass; b->mj[l] = p->mass[j];
     b->vx[l] = a->v[0] - p->vx[j]; b->vy[l] = a->v[1] - p->vy[j]; b->vz[l] = a->v[2] - p->vz[j];
     b->wx[l] = a->w[0]; b->wy[l] = a->w[1]; b->wz[l] = a->w[2];
     b->wjx[l] = p->wx[j]; b->wjy[l] = p->wy[j]; b->wjz[l] = p->wz[j];
     gather_history(b, l, pp, k, rolling);
-    return touches;
 }
 
 /* Wall contact k of particle i: its geometry into the next lane of the
@@ -306,12 +314,12 @@ static void rebalance_rows(dt_world *world, int workers)
     for (int k = 0; k < workers - 1; k++) work[k].share_end = 0.5 * work[k].share_end + 0.5 * work[k].ideal_end;
 }
 
-/* Collect pair k, evaluating the batches first when the pairs' is full. */
-__attribute__((always_inline)) static inline bool collect_pair_room(dt_world *world, const row_particle *a, int k,
-                                                                    const bool rolling, force_output *out)
+/* Gather touching pair k, evaluating the batches first when the pairs' is full. */
+__attribute__((always_inline)) static inline void gather_pair_room(dt_world *world, const row_particle *a, int k,
+                                                                   const bool rolling, force_output *out)
 {
     if (out->pairs->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
-    return collect_pair(world, a, k, rolling, out->pairs);
+    gather_pair(world, a, k, rolling, out->pairs);
 }
 
 __attribute__((always_inline)) static inline bool collect_wall_room(dt_world *world, const row_particle *a, int k,
@@ -333,9 +341,9 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
     for (int i = begin; i < end; i++) {
         int k = pp->start[i + 1] - 1;
         if (k < pp->start[i] || pp->j[k] < end) continue;
-        row_particle a = load_row_particle(&world->particles, i);
+        row_particle a = load_row_particle(world, i);
         for (; k >= pp->start[i] && pp->j[k] >= end; k--) {
-            collect_pair_room(world, &a, k, rolling, out);
+            if (pair_touches(world, &a, k)) gather_pair_room(world, &a, k, rolling, out);
             outgoing[work->outgoing_count++] = k;
         }
     }
@@ -410,11 +418,16 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
     while (row < end) {
         int first = row, live_count = 0;
         do {
-            row_particle a = load_row_particle(p, row);
+            /* the row's touching inner pairs onto the live list, without a
+            ** branch on each (whether a listed pair touches follows no
+            ** pattern a branch predictor can learn), then into lanes */
+            row_particle a = load_row_particle(world, row);
+            int row_live = live_count;
             for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++) {
                 live[live_count] = k;
-                live_count += collect_pair_room(world, &a, k, rolling, out);
+                live_count += pair_touches(world, &a, k);
             }
+            for (int c = row_live; c < live_count; c++) gather_pair_room(world, &a, live[c], rolling, out);
             for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, &a, k, rolling, out);
             row++;
         } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
@@ -457,13 +470,13 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
     dt_contact_list *pw = &world->pw;
     for (int k = pairs_begin; k < pairs_end; k++) {
         if (out->pairs->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
-        row_particle a = load_row_particle(&world->particles, world->pp.i[k]);
-        collect_pair(world, &a, k, rolling, out->pairs);
+        row_particle a = load_row_particle(world, world->pp.i[k]);
+        if (pair_touches(world, &a, k)) gather_pair(world, &a, k, rolling, out->pairs);
     }
     add_batches_atomically(world, eepa, rolling, out);
     for (int i = begin; i < end; i++) {
         if (pw->start[i] == pw->start[i + 1]) continue;
-        row_particle a = load_row_particle(&world->particles, i);
+        row_particle a = load_row_particle(world, i);
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
             if (out->walls->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
             collect_wall(world, &a, k, rolling, out->walls);
