@@ -14,7 +14,7 @@ demtrace's own summary; minutes per simulated second are
 costs more per step (more neighbour rebuilds); the full S = 1 run's own
 figure is printed beside the study for comparison.
 
-    /usr/bin/python3 scripts/bench/scaling.py [--scales 1,2,4,8,16,32] [--threads 1,2]
+    /usr/bin/python3 scripts/bench/scaling.py [--scales 1,2,4,8,16,32] [--threads 1,2] [--repeat 3]
 
 Writes out/scaling.csv (particles, threads, minutes per simulated second,
 per 1000 particles, peak memory) for scripts/figures (the scaling figure).
@@ -24,6 +24,7 @@ import argparse
 import csv
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -117,19 +118,26 @@ def main():
     parser.add_argument("--threads", default="1,2")
     parser.add_argument("--steps", type=int, default=2000, help="steps at S = 1 (S > 1: steps / S, at least 100)")
     parser.add_argument("--trace", action="store_true", help="with the default trace (hash every step)")
+    parser.add_argument("--repeat", type=int, default=int(os.environ.get("DT_BENCH_REPEAT", "3")),
+                        help="runs per scale and thread count, taking turns; the median rate is kept")
     args = parser.parse_args()
     scales = [int(s) for s in args.scales.split(",")]
     thread_counts = [int(t) for t in args.threads.split(",")]
-    print(f"scaling study, pellet draw-down from the settled bed, {'trace on' if args.trace else 'no trace'} "
-          f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})")
+    print(f"scaling study, pellet draw-down from the settled bed, {'trace on' if args.trace else 'no trace'}, "
+          f"median of {args.repeat} ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})")
     print(f"  {'S':>3} {'particles':>10} {'threads':>7} {'steps':>6} {'particle-steps/s':>17} "
           f"{'min/sim-s':>10} {'min/sim-s/1000':>15} {'peak MB':>8}")
     rows = []
     for scale in scales:
         steps = max(100, args.steps // scale)
         scene, particles, dt = tiled_scene(scale, steps)
+        runs = {threads: [] for threads in thread_counts}
+        for _ in range(args.repeat):  # the thread counts take turns (the machine drifts)
+            for threads in thread_counts:
+                runs[threads].append(timed(scene, threads, args.trace))
         for threads in thread_counts:
-            rate, peak = timed(scene, threads, args.trace)
+            rate = statistics.median(r for r, _ in runs[threads])
+            peak = max(m for _, m in runs[threads])
             minutes = particles / dt / rate / 60.0
             rows.append((particles, threads, minutes, minutes / (particles / 1000.0), peak))
             print(f"  {scale:3d} {particles:10d} {threads:7d} {steps:6d} {rate:17.4g} {minutes:10.3f} "

@@ -19,18 +19,29 @@
 **   B. it starts its particles at m g, adds the outgoing pairs of the
 **      earlier workers that end in [b, e) (for a given j these come by
 **      increasing i: workers in order, each in list order), then walks its
-**      rows in order: an inner pair is evaluated and added to both
-**      particles, an outgoing pair's slot is added to i, and after row i
-**      its wall contacts are evaluated and added to i.
+**      rows in order, in blocks: a block's touching inner pairs and wall
+**      contacts are gathered into batches and evaluated (below), then each
+**      row of the block is summed: its inner pairs added to both
+**      particles, its outgoing pairs' slots added to i, then its wall
+**      contacts added to i.
 ** Every particle receives its terms in the canonical order, so the bits
 ** are those of one worker (for which A is empty) for any W.
 **
-** Non-deterministic mode: workers own contiguous ranges of pairs (and of
-** particles for the wall contacts) and add into the accumulators with
-** atomics, in whatever order the schedule produces.
+** Evaluation. A contact's force depends only on the state before the step,
+** never on a sum, so evaluating contacts ahead of the sums changes no bit.
+** Touching contacts are gathered into the lanes of a batch
+** (engine/contact_batch.h), the pair geometry and the contact law run as
+** vector loops over the lanes, and the results go into the contacts'
+** slots and history; the sums then read the slots.
 **
-** One kernel set per (eepa, rolling) combination is instantiated from the
-** inline contact law with constant flags and chosen once per world.
+** Non-deterministic mode: workers own contiguous ranges of pairs (and of
+** particles for the wall contacts), evaluate them in batches the same way
+** and add into the accumulators with atomics, in whatever order the
+** schedule produces.
+**
+** One kernel set per (eepa, rolling) combination is instantiated with
+** constant flags; the law itself is chosen per convention as well
+** (contact_batch.c), once per world.
 **
 ** On a step the trace will hash, each worker also appends the canonical
 ** record of every live contact it owns to its own buffer, in list order;
