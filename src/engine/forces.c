@@ -517,6 +517,16 @@ static void finish_records(dt_contact_records *records, const force_output *out)
     records->walls.size = (size_t)(out->wall_record - records->walls.data);
 }
 
+/* Room in `buffer` for an index per listed pair of the worker's rows; when
+** it cannot grow the worker is marked failed (the evaluation returns -1). */
+static bool reserve_pair_indices(const dt_world *world, dt_force_work *work, dt_bytes *buffer)
+{
+    int pairs = world->pp.start[work->end_row] - world->pp.start[work->first_row];
+    if (!dt_bytes_reserve(buffer, sizeof(int32_t) * (size_t)pairs)) return true;
+    work->failed = true;
+    return false;
+}
+
 typedef void (*force_phase)(dt_world *world, int worker, int workers, force_output *out,
                             dt_contact_records *records);
 
@@ -532,13 +542,8 @@ typedef struct force_kernels {
         (void)records;                                                                              \
         (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
-        int begin = work->first_row, end = work->end_row;                                           \
-        int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
-        if (dt_bytes_reserve(&work->outgoing, sizeof(int32_t) * (size_t)pairs)) {                   \
-            work->failed = true;                                                                    \
-            return;                                                                                 \
-        }                                                                                           \
-        outgoing_pairs(world, begin, end, work, rolling, out);                                          \
+        if (!reserve_pair_indices(world, work, &work->outgoing)) return;                            \
+        outgoing_pairs(world, work->first_row, work->end_row, work, rolling, out);                  \
     }                                                                                               \
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
                              dt_contact_records *records)                                           \
@@ -546,11 +551,7 @@ typedef struct force_kernels {
         (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
         int begin = work->first_row, end = work->end_row;                                           \
-        int pairs = world->pp.start[end] - world->pp.start[begin];                                  \
-        if (dt_bytes_reserve(&work->live, sizeof(int32_t) * (size_t)pairs)) {                       \
-            work->failed = true;                                                                    \
-            return;                                                                                 \
-        }                                                                                           \
+        if (!reserve_pair_indices(world, work, &work->live)) return;                                \
         start_records(records, dt_contact_record_bytes(rolling, eepa),                              \
                       world->pp.start[end] - world->pp.start[begin],                                \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
