@@ -187,8 +187,10 @@ __attribute__((always_inline)) static inline void gather_pair(dt_world *world, c
     gather_history(b, l, pp, k, rolling);
 }
 
-/* Wall contact k of particle i: its geometry into the next lane of the
-** walls' batch when it touches, as collect_pair. */
+/* Wall contact k of row `a`: its geometry into the next lane of the walls'
+** batch (which has room) when it touches, its slots cleared when it stopped
+** touching; returns whether it touches. Wall contacts are few (4 % of the
+** listed contacts on the bench bed), so this one branches. */
 __attribute__((always_inline)) static inline bool collect_wall(dt_world *world, const row_particle *a, int k,
                                                                const bool rolling, dt_contact_batch *b)
 {
