@@ -1,7 +1,10 @@
 """demtrace audit: every combination of threads and modes into one trace,
 hash agreement, KPI spread, the cost of determinism, and the report stored
 in the trace."""
+import json
+import math
 import os
+import re
 import sqlite3
 import sys
 
@@ -41,6 +44,46 @@ def test_audit_detects_the_nondeterministic_mode(tmp):
         stored = c.execute("SELECT text FROM reports WHERE kind = 'audit'").fetchone()[0]
     assert modes == 3, f"{modes} runs recorded as nondeterministic"
     assert stored == out
+
+
+def shell_scene(tmp):
+    """A sphere of R 30 mm with 200 pellets (r 4 mm) touching its surface
+    (Fibonacci points, overlap 0.08 mm): particle 0's row holds 200 touching
+    pairs, more than a contact batch's 128 lanes (engine/contact_batch.h),
+    so its row is evaluated in several batches and summed after the last."""
+    big, small, count = 0.03, 0.004, 200
+    with open(os.path.join(tmp, "shell.csv"), "w") as f:
+        f.write("# demtrace positions v1\n")
+        f.write(f"0.06,0.06,0.06,{big!r}\n")
+        for k in range(count):
+            z = 1 - 2 * (k + 0.5) / count
+            ring, turn = math.sqrt(1 - z * z), math.pi * (3 - math.sqrt(5)) * k
+            d = big + 0.98 * small
+            f.write(f"{0.06 + d * ring * math.cos(turn)!r},{0.06 + d * ring * math.sin(turn)!r},"
+                    f"{0.06 + d * z!r},{small!r}\n")
+    bed = json.load(open(scene("bench-bed.json")))
+    bed.update(name="shell", skin=0.001, particles={"file": "shell.csv", "material": "pellet"})
+    bed["walls"] = [w for w in bed["walls"] if w["name"] == "floor"]
+    bed.pop("output", None)
+    path = os.path.join(tmp, "shell.json")
+    json.dump(bed, open(path, "w"))
+    return path
+
+
+def test_a_row_with_more_contacts_than_a_batch_holds(tmp):
+    shell = shell_scene(tmp)
+    run("run", shell, "--steps", "5", "--trace", "shell.db", "--quiet", cwd=tmp)
+    run("export", "shell.db", "--step", "5", "--vtk", "shell.vtu", cwd=tmp)
+    counts = re.search(r'Name="contact_count"[^>]*>([^<]*)<', open(os.path.join(tmp, "shell.vtu")).read())
+    contacts = int(counts.group(1).split()[0])
+    report(f"particle 0: {contacts} contacts at step 5")
+    assert contacts > 128, contacts
+    _, out, _ = run("audit", shell, "--steps", "50", "--threads", "1,2,3", "--modes", "det",
+                    "--trace", "audit.db", cwd=tmp)
+    table = rows(out)
+    assert len(table) == 3, out
+    for run_id, (threads, mode, verdict) in table.items():
+        assert verdict.startswith("all 51 equal"), (run_id, threads, verdict)
 
 
 def test_audit_bad_arguments(tmp):
