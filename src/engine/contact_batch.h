@@ -21,7 +21,7 @@
 
 /* Lanes per batch. Measured on the settled bench bed (one thread): 64
 ** lanes are 5 % faster than 32 and 128 are 12 % faster; 256 gain nothing
-** more. A worker's two batches of 128 (100 kB) live in the level-2 cache. */
+** more. A worker's two batches of 128 (42 kB each) live in the level-2 cache. */
 #define DT_BATCH_LANES 128
 
 typedef struct dt_contact_batch {

@@ -40,8 +40,8 @@
 ** schedule produces.
 **
 ** One kernel set per (eepa, rolling) combination is instantiated with
-** constant flags; the law itself is chosen per convention as well
-** (contact_batch.c), once per world.
+** constant flags; the law is looked up at each evaluation from the world's
+** convention and flags (contact_batch.c, a table).
 **
 ** On a step the trace will hash, each worker also appends the canonical
 ** record of every live contact it owns to its own buffer, in list order;
@@ -189,9 +189,9 @@ __attribute__((always_inline)) static inline void gather_pair(dt_world *world, c
 
 /* Wall contact k of row `a`: its geometry into the next lane of the walls'
 ** batch (which has room) when it touches, its slots cleared when it stopped
-** touching; returns whether it touches. Wall contacts are few (4 % of the
+** touching. Wall contacts are few (4 % of the
 ** listed contacts on the bench bed), so this one branches. */
-__attribute__((always_inline)) static inline bool collect_wall(dt_world *world, const row_particle *a, int k,
+__attribute__((always_inline)) static inline void collect_wall(dt_world *world, const row_particle *a, int k,
                                                                const bool rolling, dt_contact_batch *b)
 {
     dt_contact_list *pw = &world->pw;
@@ -202,7 +202,7 @@ __attribute__((always_inline)) static inline bool collect_wall(dt_world *world, 
     double ri = a->radius;
     if (!(distance < ri)) {
         if (pw->touching[k]) dt_contact_clear(pw, k);
-        return false;
+        return;
     }
     double n[3];
     if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
@@ -230,7 +230,6 @@ __attribute__((always_inline)) static inline bool collect_wall(dt_world *world, 
     b->vz[l] = a->v[2] + arm * wi_n[2] - wall->velocity[2];
     b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
     gather_history(b, l, pw, k, rolling);
-    return true;
 }
 
 /* The law over a batch, its results into the contacts' slots and history;
@@ -335,11 +334,11 @@ __attribute__((always_inline)) static inline void gather_pair_room(dt_world *wor
     gather_pair(world, a, k, rolling, out->pairs);
 }
 
-__attribute__((always_inline)) static inline bool collect_wall_room(dt_world *world, const row_particle *a, int k,
+__attribute__((always_inline)) static inline void collect_wall_room(dt_world *world, const row_particle *a, int k,
                                                                     const bool rolling, force_output *out)
 {
     if (out->walls->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
-    return collect_wall(world, a, k, rolling, out->walls);
+    collect_wall(world, a, k, rolling, out->walls);
 }
 
 /* Deterministic phase A: worker w's outgoing pairs into their slots, and
@@ -452,7 +451,7 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
 
 /* Non-deterministic mode: add the evaluated batches with atomics (and keep
 ** their records, in list order). */
-__attribute__((always_inline)) static inline void add_batches_atomically(dt_world *world, const bool eepa,
+__attribute__((always_inline)) static inline void evaluate_and_add_atomically(dt_world *world, const bool eepa,
                                                                          const bool rolling, force_output *out)
 {
     dt_particles *p = &world->particles;
@@ -482,20 +481,20 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
 {
     dt_contact_list *pw = &world->pw;
     for (int k = pairs_begin; k < pairs_end; k++) {
-        if (out->pairs->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
+        if (out->pairs->count == DT_BATCH_LANES) evaluate_and_add_atomically(world, eepa, rolling, out);
         row_particle a = load_row_particle(world, world->pp.i[k]);
         if (pair_touches(world, &a, k)) gather_pair(world, &a, k, rolling, out->pairs);
     }
-    add_batches_atomically(world, eepa, rolling, out);
+    evaluate_and_add_atomically(world, eepa, rolling, out);
     for (int i = begin; i < end; i++) {
         if (pw->start[i] == pw->start[i + 1]) continue;
         row_particle a = load_row_particle(world, i);
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
-            if (out->walls->count == DT_BATCH_LANES) add_batches_atomically(world, eepa, rolling, out);
+            if (out->walls->count == DT_BATCH_LANES) evaluate_and_add_atomically(world, eepa, rolling, out);
             collect_wall(world, &a, k, rolling, out->walls);
         }
     }
-    add_batches_atomically(world, eepa, rolling, out);
+    evaluate_and_add_atomically(world, eepa, rolling, out);
 }
 
 /* Point `out` at worker w's record buffers, with room for a record per

@@ -217,7 +217,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         goto fail;
     }
     /* the rows start split by equal shares of the listed pairs (forces.c);
-    ** each worker's contact batches are aligned for its vector loads */
+    ** each worker's two contact batches share one cache-line-aligned block */
     size_t batches_size = (2 * sizeof(dt_contact_batch) + 63) / 64 * 64;
     for (int w = 0; w < world->options.threads; w++) {
         dt_force_work *work = &world->force_work[w];

@@ -154,7 +154,8 @@ void dt_neighbour_free(dt_world *world);
 /* Every contact's force into its slot and every particle's total force and
 ** torque (forces.c). keep_records: also write the live contacts' canonical
 ** records. Returns 1 when complete records were written, 0 when none, -1
-** when out of memory. */
+** when out of memory (the contacts are then part-updated: the run must
+** stop, as it does on any step error). */
 int dt_forces_evaluate(dt_world *world, bool keep_records);
 /* Forces restart at m g, torques at 0, for particles [begin, end). */
 void dt_gravity_only_range(dt_world *world, int begin, int end);

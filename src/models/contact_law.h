@@ -3,9 +3,10 @@
 ** the normal, tangential and rolling forces (spec: models.md).
 **
 ** One inline function serves particle-particle and particle-wall contacts
-** and every model; the `eepa` and `rolling` flags are compile-time constants
-** at each call site (forces.c instantiates one kernel per combination), so a
-** scene without adhesion or rolling runs none of that code.
+** and every model; the `eepa` and `rolling` flags and the convention's rules
+** are compile-time constants at each call site (engine/contact_batch.c
+** compiles one kernel per combination), so a scene without adhesion or
+** rolling runs none of that code.
 */
 #ifndef DT_MODELS_CONTACT_LAW_H
 #define DT_MODELS_CONTACT_LAW_H

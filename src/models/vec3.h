@@ -32,7 +32,7 @@ DT_VEC3_INLINE void dt_tangential_part(const double v[3], const double n[3], dou
 
 /* The two helpers below are written without branches: every value is
 ** computed in every case and the case's result is then selected, so that
-** the contact law vectorises over a batch of contacts (forces.c). A select
+** the contact law vectorises over a batch of contacts (engine/contact_batch.c). A select
 ** picks exactly the value the branch would have produced, so the bits are
 ** those of the branching code; the unselected values (a division by zero,
 ** say) are discarded, and no floating-point trap is ever enabled. */
