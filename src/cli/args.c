@@ -2,8 +2,8 @@
 #include "cli/args.h"
 
 #include <errno.h>
-#include <stdio.h>
 #include <limits.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -117,4 +117,10 @@ void dt_default_trace_name(const char *scene_path, const char *suffix, char *out
     base = base ? base + 1 : scene_path;
     const char *dot = strrchr(base, '.');
     snprintf(out, size, "%.*s%s", (int)(dot ? dot - base : (long)strlen(base)), base, suffix);
+}
+
+int dt_args_expected(const char *command, const char *what)
+{
+    fprintf(stderr, "demtrace %s: expected %s; see demtrace %s --help\n", command, what, command);
+    return 2;
 }

@@ -40,6 +40,11 @@ int dt_args_parse(const char *command, const char *usage, int argc, char **argv,
                   int table_count, const char **positional, int max_positional, int *positional_count,
                   dt_error *err);
 
+/* The usage error of arguments that parsed but do not make a call, on
+** stderr: "demtrace COMMAND: expected WHAT; see demtrace COMMAND --help".
+** Returns the exit status (2). */
+int dt_args_expected(const char *command, const char *what);
+
 /* A table and its length, for dt_args_parse. */
 #define DT_ARG_TABLE(t) (t), (int)(sizeof(t) / sizeof((t)[0]))
 

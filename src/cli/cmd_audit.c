@@ -85,10 +85,8 @@ int dt_cmd_audit(int argc, char **argv)
     int parsed = dt_args_parse("audit", dt_cmd_audit_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("audit", &err);
-    if (positional_count != 1) {
-        fputs("demtrace audit: expected a scene file; see demtrace audit --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1)
+        return dt_args_expected("audit", "a scene file");
     dt_audit_options o = {.scene_path = positional[0], .case_name = case_name, .repeat = repeat,
                           .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride};
     if (parse_threads(threads, &o, &err) || parse_modes(modes, &o, &err)) return dt_cli_report("audit", &err);

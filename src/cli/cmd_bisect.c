@@ -67,10 +67,8 @@ int dt_cmd_bisect(int argc, char **argv)
     int parsed = dt_args_parse("bisect", dt_cmd_bisect_usage, argc, argv, DT_ARG_TABLE(table), positional, 2,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("bisect", &err);
-    if (positional_count != 2) {
-        fputs("demtrace bisect: expected two traces A.db B.db; see demtrace bisect --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 2)
+        return dt_args_expected("bisect", "two traces A.db B.db");
     if (!tol && (norm || series || every)) {
         fputs("demtrace bisect: --norm, --series and --series-every need --tol\n", stderr);
         return 2;

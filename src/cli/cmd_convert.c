@@ -52,10 +52,8 @@ int dt_cmd_convert(int argc, char **argv)
     int parsed = dt_args_parse("convert", dt_cmd_convert_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("convert", &err);
-    if (positional_count != 1 || !from_name || !to_name) {
-        fputs("demtrace convert: expected a card file, --from and --to; see demtrace convert --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1 || !from_name || !to_name)
+        return dt_args_expected("convert", "a card file, --from and --to");
     dt_convention from, to;
     if (convention_arg("--from", from_name, &from) < 0 || convention_arg("--to", to_name, &to) < 0) return 2;
     char *text = NULL, *card = NULL, *why = NULL;

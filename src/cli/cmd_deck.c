@@ -42,10 +42,8 @@ int dt_cmd_deck(int argc, char **argv)
     int parsed = dt_args_parse("deck", dt_cmd_deck_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("deck", &err);
-    if (positional_count != 1 || !code_name || !output) {
-        fputs("demtrace deck: expected a scene file, --code and --output DIR; see demtrace deck --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1 || !code_name || !output)
+        return dt_args_expected("deck", "a scene file, --code and --output DIR");
     int code = dt_peer_from_name(code_name);
     if (code < 0) {
         fprintf(stderr, "demtrace deck: --code: expected liggghts or lammps, got \"%s\"\n", code_name);

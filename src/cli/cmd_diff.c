@@ -37,10 +37,8 @@ int dt_cmd_diff(int argc, char **argv)
     int parsed = dt_args_parse("diff", dt_cmd_diff_usage, argc, argv, table, 2, positional, 2,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("diff", &err);
-    if (positional_count != 2) {
-        fputs("demtrace diff: expected RUN.db GOLDEN.db; see demtrace diff --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 2)
+        return dt_args_expected("diff", "RUN.db GOLDEN.db");
     dt_diff_options o = {.run = run, .golden_run = golden_run};
     static dt_diff_result r;  /* large: off the stack */
     if (dt_diff_run(positional[0], positional[1], &o, &r, &err)) return dt_cli_report("diff", &err);

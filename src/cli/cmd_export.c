@@ -77,11 +77,9 @@ int dt_cmd_export(int argc, char **argv)
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("export", &err);
     int outputs = (csv != NULL) + (vtu != NULL) + (series != NULL);
-    if (positional_count != 1 || outputs != 1 || (series ? step >= 0 : step < 0) || (every && !series)) {
-        fputs("demtrace export: expected a trace and one of --step STEP --output FILE.csv, --step STEP --vtk "
-              "FILE.vtu, or --vtk-series DIR [--every K]; see demtrace export --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1 || outputs != 1 || (series ? step >= 0 : step < 0) || (every && !series))
+        return dt_args_expected("export", "a trace and one of --step STEP --output FILE.csv, --step STEP "
+                                           "--vtk FILE.vtu, or --vtk-series DIR [--every K]");
     dt_trace *trace = dt_trace_open(positional[0], &err);
     if (!trace) return dt_cli_report("export", &err);
     int rc;

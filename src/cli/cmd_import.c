@@ -113,11 +113,8 @@ int dt_cmd_import(int argc, char **argv)
     int parsed = dt_args_parse("import", dt_cmd_import_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("import", &err);
-    if (positional_count != 1 || !code || (!output) == (!csv)) {
-        fputs("demtrace import: expected a dump file, --code and one of --output or --csv; see demtrace import "
-              "--help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1 || !code || (!output) == (!csv))
+        return dt_args_expected("import", "a dump file, --code and one of --output or --csv");
     if (strcmp(code, "liggghts") != 0 && strcmp(code, "lammps") != 0) {
         fprintf(stderr, "demtrace import: --code: expected liggghts or lammps, got \"%s\"\n", code);
         return 2;

@@ -163,9 +163,7 @@ int dt_cmd_kpi(int argc, char **argv)
     } else if (positional_count == 0 && args.positions && args.scene) {
         rc = from_positions(&args, &err);
     } else {
-        fputs("demtrace kpi: expected a trace and --step, or --positions and --scene; see demtrace kpi --help\n",
-              stderr);
-        return 2;
+        return dt_args_expected("kpi", "a trace and --step, or --positions and --scene");
     }
     return rc ? dt_cli_report("kpi", &err) : 0;
 }

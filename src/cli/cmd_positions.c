@@ -36,10 +36,8 @@ int dt_cmd_positions(int argc, char **argv)
     int parsed = dt_args_parse("positions", dt_cmd_positions_usage, argc, argv, table, 2, positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("positions", &err);
-    if (positional_count != 1 || !output) {
-        fputs("demtrace positions: expected a scene file and --output FILE; see demtrace positions --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1 || !output)
+        return dt_args_expected("positions", "a scene file and --output FILE");
     dt_override_set overrides;
     if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("positions", &err);
     dt_scene scene;

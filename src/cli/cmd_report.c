@@ -78,10 +78,8 @@ int dt_cmd_report(int argc, char **argv)
     int parsed = dt_args_parse("report", dt_cmd_report_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("report", &err);
-    if (positional_count != 1) {
-        fputs("demtrace report: expected a trace file; see demtrace report --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1)
+        return dt_args_expected("report", "a trace file");
     dt_trace *trace = dt_trace_open(positional[0], &err);
     if (!trace) return dt_cli_report("report", &err);
     dt_trace_close(trace);

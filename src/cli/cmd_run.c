@@ -179,10 +179,8 @@ int dt_cmd_run(int argc, char **argv)
     int parsed = dt_args_parse("run", dt_cmd_run_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("run", &err);
-    if (positional_count != 1) {
-        fputs("demtrace run: expected a scene file; see demtrace run --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1)
+        return dt_args_expected("run", "a scene file");
     if (args.all_cases && args.case_name) {
         fputs("demtrace run: --case and --all-cases exclude each other\n", stderr);
         return 2;

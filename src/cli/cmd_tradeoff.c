@@ -106,10 +106,8 @@ int dt_cmd_tradeoff(int argc, char **argv)
     int parsed = dt_args_parse("tradeoff", dt_cmd_tradeoff_usage, argc, argv, DT_ARG_TABLE(table), positional, 1,
                                &positional_count, &err);
     if (parsed != 0) return parsed > 0 ? 0 : dt_cli_report("tradeoff", &err);
-    if (positional_count != 1) {
-        fputs("demtrace tradeoff: expected a scene file; see demtrace tradeoff --help\n", stderr);
-        return 2;
-    }
+    if (positional_count != 1)
+        return dt_args_expected("tradeoff", "a scene file");
     dt_tradeoff_options o = {.scene_path = positional[0], .case_name = case_name, .grid = grid, .force = force,
                           .repeat = repeat};
     if ((fractions && parse_list("--dt-fractions", "numbers in (0, 1]", fractions, take_number, o.dt_fractions,
