@@ -73,7 +73,7 @@ static int build_params(dt_world *world, dt_error *err)
     for (int k = 0; k < scene->interaction_count; k++) {
         const dt_interaction *in = &scene->interactions[k];
         dt_pair_params pp = {0};
-        fill_pair_params(&pp, scene, in, &world->rules);
+        fill_pair_params(&pp, scene, in, &dt_convention_table[scene->convention]);
         world->params[in->material_a * n + in->material_b] = pp;
         world->params[in->material_b * n + in->material_a] = pp;
     }
@@ -196,7 +196,6 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     if (world->options.threads < 1) world->options.threads = 1;
     world->dt = scene->time_step;
     world->integrator = dt_integrator_for(scene->integrator);
-    world->rules = dt_convention_table[scene->convention];
     world->skin = scene->skin > 0 ? scene->skin : default_skin(scene);
     world->needs_rebuild = true;
     world->recorded_step = DT_NO_RECORDS;

@@ -114,7 +114,6 @@ struct dt_world {
     double dt;               /* s */
     uint64_t step;           /* steps taken; time = step * dt */
     const struct dt_integrator *integrator;
-    dt_convention_rules rules;
 
     dt_particles particles;
     int wall_count;
