@@ -15,8 +15,9 @@
 ** The damping maps exactly: F^d = 2 c_conv beta sqrt(m* k) v, so
 ** beta_to = beta_from c_from / c_to keeps the viscous force (the converted
 ** card states beta_normal and beta_tangential explicitly). The other details
-** (the clamp, the Coulomb and rolling limits, the kind of tangential
-** history) have no parameter that reproduces them; the explanation says so.
+** (the Coulomb and rolling limits, the kind of tangential history) have no
+** parameter that reproduces them; the explanation says so. An interaction's
+** clamp_normal_force is no convention's rule and is carried across as it is.
 */
 #ifndef DEMTRACE_CONVERT_H
 #define DEMTRACE_CONVERT_H

@@ -81,6 +81,8 @@ typedef struct dt_interaction {
     double friction;             /* mu_s */
     bool has_rolling;            /* rolling resistance type C present */
     double rolling_friction;     /* mu_r, valid when has_rolling */
+    bool clamp_normal_force;     /* Hertz-Mindlin: total normal force held at >= 0
+                                 ** (LIGGGHTS' limitForce on); off unless asked */
     dt_eepa_params eepa;         /* valid when model == DT_MODEL_EEPA */
 } dt_interaction;
 

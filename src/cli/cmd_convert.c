@@ -20,8 +20,9 @@ const char dt_cmd_convert_usage[] =
     "and \"interactions\", optionally \"convention\") from one convention (edem, pfc,\n"
     "liggghts) to another so that the forces agree: the damping ratios are scaled\n"
     "by c_from / c_to and written explicitly. Prints what changed and why, and\n"
-    "what no parameter can carry across (the clamp, the Coulomb and rolling\n"
-    "limits). Writes the card to FILE, or to stdout after the explanation.\n"
+    "what no parameter can carry across (the Coulomb and rolling limits); an\n"
+    "interaction's clamp_normal_force is kept as it is. Writes the card to FILE,\n"
+    "or to stdout after the explanation.\n"
     "\n"
     "example:\n"
     "  demtrace convert card.json --from edem --to pfc --output card-pfc.json\n";

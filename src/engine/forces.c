@@ -634,6 +634,14 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
     if (!world->options.nondeterministic)
         for (int w = 0; w < workers; w++)
             if (world->force_work[w].failed) return -1;
+    /* every live contact was evaluated once, by one worker, in one of the
+    ** phases: the run's counts are the workers' sums (integers, so the
+    ** order of the additions does not matter) */
+    for (int w = 0; w < workers; w++) {
+        world->stats.coulomb_slides += world->worker[w].slides;
+        world->stats.normal_clamps += world->worker[w].clamps;
+        world->worker[w].slides = world->worker[w].clamps = 0;
+    }
     if (task.timed) rebalance_rows(world, workers);
     if (!task.keep_records) return 0;
     for (int w = 0; w < workers; w++)

@@ -43,6 +43,7 @@ static void fill_pair_params(dt_pair_params *pp, const dt_scene *scene,
     pp->defined = true;
     pp->model = in->model;
     pp->has_rolling = in->has_rolling;
+    pp->clamp_normal = in->model == DT_MODEL_HERTZ_MINDLIN && in->clamp_normal_force;
     pp->e_star = 1.0 / (na + nb);
     pp->g_star = 1.0 / (sa + sb);
     pp->damp_normal = 2.0 * rules->damping_factor * in->beta_normal;

@@ -32,6 +32,7 @@ typedef struct dt_pair_params {
     bool defined;
     dt_model_kind model;
     int32_t has_rolling;    /* 0 or 1; not a bool, which the vectorised law cannot gather */
+    int32_t clamp_normal;   /* 0 or 1: Hertz-Mindlin total normal force held at >= 0 */
     double e_star;          /* E*, Pa */
     double g_star;          /* G*, Pa */
     double damp_normal;     /* 2 c_conv beta_n: F_n^d = damp_normal sqrt(m* k_n) rate */
@@ -50,7 +51,6 @@ typedef struct dt_convention_rules {
     bool displacement_history;   /* liggghts: xi += v_t dt, S = -k_t xi */
     bool limit_includes_damping; /* liggghts: |F_t| <= mu |F_n| with damping */
     bool rotate_rolling;         /* re-project M into the new tangent plane */
-    bool clamp_normal;           /* edem: total Hertz-Mindlin normal force >= 0 */
 } dt_convention_rules;
 
 /* the table of them: models/conventions.h */

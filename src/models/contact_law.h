@@ -32,7 +32,7 @@ typedef struct dt_contact_geometry {
 
 typedef struct dt_contact_result {
     double fn_elastic;  /* N, repulsive > 0 */
-    double fn_total;    /* N, elastic + viscous (clamped by convention) */
+    double fn_total;    /* N, elastic + viscous (held at >= 0 where the pair clamps) */
     double f_t[3];      /* tangential force on i, N */
     double moment[3];   /* rolling moment on i, N m (0 without rolling) */
     double slides;      /* 1 on the Coulomb limit, else 0 */
@@ -72,7 +72,8 @@ __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_p
     double root_mk_t = is_eepa ? sqrt(g->m_eff * k_t) : root_mk_n * pp->root_kt_over_kn;
     double rate = dt_dot3(g->v_rel, g->n);  /* overlap growth, > 0 approaching */
     double fn_total = out->fn_elastic + pp->damp_normal * root_mk_n * rate;
-    bool clamp = !is_eepa && rules->clamp_normal && fn_total < 0.0;
+    /* only Hertz-Mindlin pairs carry the flag (engine/world.c) */
+    bool clamp = pp->clamp_normal && fn_total < 0.0;
     out->fn_total = clamp ? 0.0 : fn_total;
     out->clamped = clamp ? 1.0 : 0.0;
 

@@ -2,7 +2,9 @@
 ** The conventions table (spec: models.md, Conventions): the implementation
 ** details in which codes differ for the "same" model, one row per code.
 ** Where a code's behaviour is not documented publicly the row follows edem;
-** docs/conventions.md says which entries those are.
+** docs/conventions.md says which entries those are. No row clamps the total
+** normal force: that is a per-interaction option of the scene
+** (clamp_normal_force), off by default in every code.
 **
 ** A header, not a source file: the force kernels are compiled once per row
 ** (engine/contact_batch.c), and the compiler must see the row's values to
@@ -22,21 +24,18 @@ static const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
         .displacement_history = false,
         .limit_includes_damping = false,
         .rotate_rolling = true,
-        .clamp_normal = true,
     },
     [DT_CONVENTION_PFC] = {
         .damping_factor = 1.0,
         .displacement_history = false,
         .limit_includes_damping = false,
         .rotate_rolling = true,
-        .clamp_normal = false,
     },
     [DT_CONVENTION_LIGGGHTS] = {
         .damping_factor = SQRT_5_6,
         .displacement_history = true,
         .limit_includes_damping = true,
         .rotate_rolling = false,
-        .clamp_normal = false,
     },
 };
 

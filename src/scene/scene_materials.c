@@ -19,7 +19,7 @@ static const char *const material_keys[] = {
 
 static const char *const interaction_keys[] = {
     "materials", "model", "restitution", "friction", "rolling_friction",
-    "beta_normal", "beta_tangential", "eepa", NULL};
+    "beta_normal", "beta_tangential", "clamp_normal_force", "eepa", NULL};
 
 /* The EEPA parameters: all required, each with its admissible range
 ** (spec: models.md, EEPA). */
@@ -188,6 +188,27 @@ static int read_eepa(dt_load *l, const json_t *interaction, const char *path,
     return 1;
 }
 
+/* The clamp holds the total Hertz-Mindlin normal force at >= 0 where the
+** damping would turn it attractive at the end of a contact (spec:
+** models.md, Conventions). EEPA's attraction is its law, not an artefact of
+** the damping, so an EEPA interaction refuses the clamp. */
+static int read_clamp(dt_load *l, const json_t *interaction, const char *path,
+                      dt_interaction *in)
+{
+    const dt_jctx *c = &l->c;
+    int present = dt_jbool(c, interaction, path, "clamp_normal_force", DT_OPTIONAL,
+                           &in->clamp_normal_force);
+    if (present < 0) return -1;
+    if (in->clamp_normal_force && in->model != DT_MODEL_HERTZ_MINDLIN) {
+        char child[DT_JPATH_MAX];
+        dt_jpath_key(child, path, "clamp_normal_force");
+        return dt_jfail(c, child, "expected false with model %s (the clamp acts on "
+                        "the Hertz-Mindlin total normal force), got true",
+                        dt_model_name(in->model));
+    }
+    return 0;
+}
+
 static int read_interaction(dt_load *l, const json_t *value, const char *path)
 {
     const dt_jctx *c = &l->c;
@@ -237,6 +258,7 @@ static int read_interaction(dt_load *l, const json_t *value, const char *path)
                    dt_range_at_least(0), &in.beta_normal) < 0 ||
         dt_jnumber(c, value, path, "beta_tangential", DT_OPTIONAL,
                    dt_range_at_least(0), &in.beta_tangential) < 0 ||
+        read_clamp(l, value, path, &in) < 0 ||
         read_eepa(l, value, path, &in) < 0)
         return -1;
     if (dt_scene_add_interaction(l->scene, &in) < 0)

@@ -4,7 +4,8 @@
 **
 ** Everything a convention changes is read from the conventions table
 ** (src/models/conventions.h), so the converter and the engine cannot
-** disagree about a damping factor or a clamp.
+** disagree about a damping factor. The normal-force clamp is no convention's
+** rule but an interaction's own option: it is carried across unchanged.
 */
 #include "demtrace/convert.h"
 #include "engine/world_impl.h"
@@ -60,18 +61,12 @@ static int convert_beta(const dt_jctx *c, json_t *inter, const char *path, const
 }
 
 /* What no parameter can carry across, said once per card. */
-static void explain_rules(dt_convention from, dt_convention to, bool any_hertz, bool any_rolling, FILE *why)
+static void explain_rules(dt_convention from, dt_convention to, bool any_rolling, FILE *why)
 {
     const dt_convention_rules *a = &dt_convention_table[from], *b = &dt_convention_table[to];
     const char *fa = dt_convention_name(from), *fb = dt_convention_name(to);
     fputs("not converted (no parameter reproduces these; the forces differ where they act):\n", why);
     int notes = 0;
-    if (any_hertz && a->clamp_normal != b->clamp_normal) {
-        fprintf(why, "  clamp: %s %s the total Hertz-Mindlin normal force at >= 0, %s %s; the forces agree until "
-                "the end of a damped contact, where the damping would make the force attractive\n", fa,
-                a->clamp_normal ? "clamps" : "does not clamp", fb, b->clamp_normal ? "clamps" : "does not");
-        notes++;
-    }
     if (a->limit_includes_damping != b->limit_includes_damping ||
         a->displacement_history != b->displacement_history) {
         fprintf(why, "  Coulomb limit: %s limits %s, %s limits %s; mu_s is kept, and the sliding force differs "
@@ -96,10 +91,11 @@ static void explain_rules(dt_convention from, dt_convention to, bool any_hertz, 
 }
 
 static int convert_interaction(const dt_jctx *c, json_t *inter, const char *path, dt_convention from,
-                               dt_convention to, bool *hertz, bool *rolling, FILE *why)
+                               dt_convention to, bool *rolling, FILE *why)
 {
     static const char *const keys[] = {"materials", "model", "restitution", "friction", "rolling_friction",
-                                       "beta_normal", "beta_tangential", "eepa", NULL};
+                                       "beta_normal", "beta_tangential", "clamp_normal_force", "eepa",
+                                       NULL};
     if (dt_jv_type(c, inter, path, JSON_OBJECT, "an interaction object") < 0 ||
         dt_jcheck_keys(c, inter, path, keys) < 0)
         return -1;
@@ -110,7 +106,10 @@ static int convert_interaction(const dt_jctx *c, json_t *inter, const char *path
         dt_jnumber(c, inter, path, "friction", DT_REQUIRED, dt_range_at_least(0), &friction) < 0)
         return -1;
     int has_rolling = dt_jnumber(c, inter, path, "rolling_friction", DT_OPTIONAL, dt_range_at_least(0), &mu_r);
-    if (has_rolling < 0) return -1;
+    bool clamp = false;
+    if (has_rolling < 0 ||
+        dt_jbool(c, inter, path, "clamp_normal_force", DT_OPTIONAL, &clamp) < 0)
+        return -1;
     const json_t *pair;
     char child[DT_JPATH_MAX];
     const char *pair_what = "two material names [\"a\", \"b\"]";
@@ -131,7 +130,10 @@ static int convert_interaction(const dt_jctx *c, json_t *inter, const char *path
                 dt_convention_name(to), factor_text(dt_convention_table[to].damping_factor),
                 dt_restitution_of_beta(beta_to), dt_convention_name(to), restitution);
     }
-    *hertz |= model == DT_MODEL_HERTZ_MINDLIN;
+    if (clamp)
+        fprintf(why, "  clamp_normal_force: true kept: the clamp of the total normal force at >= 0 is the "
+                "interaction's own option, the same in %s and %s\n", dt_convention_name(from),
+                dt_convention_name(to));
     *rolling |= has_rolling > 0;
     return 0;
 }
@@ -159,14 +161,14 @@ static int convert_root(const dt_jctx *c, json_t *root, dt_convention from, dt_c
     if (!json_is_array(list) || json_array_size(list) == 0)
         return dt_jexpected(c, path, "a non-empty array of interactions", list);
     fprintf(why, "%s -> %s\n", dt_convention_name(from), dt_convention_name(to));
-    bool hertz = false, rolling = false;
+    bool rolling = false;
     for (size_t k = 0; k < json_array_size(list); k++) {
         char child[DT_JPATH_MAX];
         dt_jpath_index(child, path, k);
-        if (convert_interaction(c, json_array_get(list, k), child, from, to, &hertz, &rolling, why) < 0)
+        if (convert_interaction(c, json_array_get(list, k), child, from, to, &rolling, why) < 0)
             return -1;
     }
-    explain_rules(from, to, hertz, rolling, why);
+    explain_rules(from, to, rolling, why);
     if (json_object_set_new(root, "convention", json_string(dt_convention_name(to))) != 0)
         return dt_fail(c->err, DT_ERR_INTERNAL, "out of memory");
     return 0;

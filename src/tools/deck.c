@@ -204,6 +204,7 @@ static int assign_types(dt_deck *d, dt_error *err)
         if (!a || !b) continue;
         d->pair[a][b] = d->pair[b][a] = in;
         d->rolling |= in->has_rolling;
+        d->clamp |= in->clamp_normal_force;
     }
     return 0;
 }

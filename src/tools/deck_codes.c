@@ -24,9 +24,16 @@ static double pair_restitution(const dt_interaction *in)
                                                                  : dt_restitution_of_beta(in->beta_normal);
 }
 
+/* limitForce on is LIGGGHTS' clamp of the total normal force at >= 0
+** (normal_model_hertz.h); it is a setting of the whole pair style, so
+** liggghts_check refuses a scene where only some pairs clamp. */
 static const char *liggghts_model(const dt_deck *d)
 {
-    return d->rolling ? "model hertz tangential history rolling_friction epsd2" : "model hertz tangential history";
+    static const char *const text[2][2] = {
+        {"model hertz tangential history", "model hertz tangential history limitForce on"},
+        {"model hertz tangential history rolling_friction epsd2",
+         "model hertz tangential history rolling_friction epsd2 limitForce on"}};
+    return text[d->rolling][d->clamp];
 }
 
 /* LIGGGHTS 3.8 refuses a coefficientRestitution outside (0.05, 1]
@@ -35,7 +42,14 @@ static int liggghts_check(const dt_deck *d, dt_error *err)
 {
     for (int a = 1; a <= d->type_count; a++)
         for (int b = a; b <= d->type_count; b++) {
-            double e = pair_restitution(d->pair[a][b]);
+            const dt_interaction *in = d->pair[a][b];
+            if (in && in->clamp_normal_force != d->clamp)
+                return dt_fail(err, DT_ERR_INPUT, "%s: the %s-%s interaction does not clamp the normal force "
+                               "while another does; LIGGGHTS' limitForce holds for every pair, expected "
+                               "clamp_normal_force the same in every interaction", d->scene->source_path,
+                               d->scene->materials[d->material_of_type[a]].name,
+                               d->scene->materials[d->material_of_type[b]].name);
+            double e = pair_restitution(in);
             if (!(e > 0.05))
                 return dt_fail(err, DT_ERR_INPUT, "%s: the %s-%s restitution %.6g is outside LIGGGHTS 3.8's "
                                "range (0.05, 1]; expected e > 0.05", d->scene->source_path,
@@ -184,7 +198,7 @@ static double tsuji_restitution(double beta)
 
 typedef struct lammps_model {
     double e_mod, poisson, friction, x_tangential, tsuji_e, k_roll, mu_r;
-    bool damped, rolling;
+    bool damped, rolling, clamp;
 } lammps_model;
 
 static int lammps_model_of(const dt_deck *d, lammps_model *out, dt_error *err)
@@ -198,7 +212,8 @@ static int lammps_model_of(const dt_deck *d, lammps_model *out, dt_error *err)
     *out = (lammps_model){.e_mod = m->youngs_modulus, .poisson = m->poisson, .friction = in->friction,
                           /* eta_t = x eta_n with x = sqrt(k_t / k_n) = sqrt(4 G* / E*) */
                           .x_tangential = sqrt(4.0 * g_star / e_star), .damped = in->beta_normal > 0.0,
-                          .rolling = in->has_rolling, .mu_r = in->rolling_friction};
+                          .rolling = in->has_rolling, .mu_r = in->rolling_friction,
+                          .clamp = in->clamp_normal_force};
     if (out->damped) {
         out->tsuji_e = tsuji_restitution(in->beta_normal);
         if (out->tsuji_e < 0)
@@ -257,6 +272,8 @@ static void lammps_model_text(const lammps_model *m, FILE *f)
         fprintf(f, "hertz/material %.17g 0 %.17g tangential mindlin NULL 0 %.17g damping velocity", m->e_mod,
                 m->poisson, m->friction);
     if (m->rolling) fprintf(f, " rolling sds %.17g 0 %.17g", m->k_roll, m->mu_r);
+    /* LAMMPS' clamp of the total normal force at >= 0 (pair granular) */
+    if (m->clamp) fputs(" limit_damping", f);
 }
 
 static int lammps_interactions(const dt_deck *d, FILE *f, dt_error *err)

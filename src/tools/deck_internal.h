@@ -22,6 +22,7 @@ typedef struct dt_deck {
     int material_of_type[65];
     const dt_interaction *pair[65][65];  /* by types; NULL: the pair never touches */
     bool rolling;                /* any interaction has rolling resistance */
+    bool clamp;                  /* any interaction clamps the total normal force */
     long long total_steps;
     long long dump_every;
     int chunk_count;

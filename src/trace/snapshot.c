@@ -343,7 +343,6 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
     }
     world->step = h.step;
     world->recorded_step = DT_NO_RECORDS;  /* the kept records describe the old state */
-    world->stats = (dt_world_stats){h.neighbour_builds, h.normal_clamps, h.coulomb_slides};
     if (fill_list(world, &world->pp, true, records, h.pair_contacts, h.record_size) ||
         fill_list(world, &world->pw, false, records + (size_t)h.pair_contacts * h.record_size,
                   h.wall_contacts, h.record_size))
@@ -355,7 +354,11 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
     uint64_t eval_step = world->integrator->forces_after_drift ? world->step
                          : (world->step > 0 ? world->step - 1 : 0);
     world->needs_rebuild = true;
-    return dt_world_prepare_forces(world, (double)eval_step * world->dt, err);
+    if (dt_world_prepare_forces(world, (double)eval_step * world->dt, err)) return -1;
+    /* after the build the restore needs, which no step of the run made: the
+    ** counts are the snapshot's, as in the run that took it */
+    world->stats = (dt_world_stats){h.neighbour_builds, h.normal_clamps, h.coulomb_slides};
+    return 0;
 }
 
 int dt_world_restore_snapshot(dt_world *world, const void *bytes, size_t size, dt_error *err)

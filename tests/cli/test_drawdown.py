@@ -13,19 +13,20 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 from clitest import main, report, run, scene, summary  # noqa: E402
 
-# name: value printed by `demtrace run` (6 significant digits)
+# name: value printed by `demtrace run` (6 significant digits); re-recorded
+# on 2026-12-17 when the edem convention stopped clamping the normal force
 RECORDED = {
     "mass_lower_compartment.before_opening": 0.0,
-    "voidage.before_opening": 0.551391,
-    "kinetic_energy_density.before_opening": 0.0497598,
-    "bulk_density.before_opening": 1659.85,
-    "mass_lower_compartment.end": 1.13457,
-    "angle_of_repose.top.left": 67.2669,
-    "angle_of_repose.top.right": 58.9233,
-    "angle_of_repose.top.mean": 63.0951,
-    "angle_of_repose.bottom.left": 33.5165,
-    "angle_of_repose.bottom.right": 38.991,
-    "angle_of_repose.bottom.mean": 36.2537,
+    "voidage.before_opening": 0.550314,
+    "kinetic_energy_density.before_opening": 0.0690301,
+    "bulk_density.before_opening": 1663.84,
+    "mass_lower_compartment.end": 1.26092,
+    "angle_of_repose.top.left": 66.0629,
+    "angle_of_repose.top.right": 56.6115,
+    "angle_of_repose.top.mean": 61.3372,
+    "angle_of_repose.bottom.left": 39.6335,
+    "angle_of_repose.bottom.right": 37.9159,
+    "angle_of_repose.bottom.mean": 38.7747,
 }
 
 

@@ -42,7 +42,7 @@ def test_convert_round_trip(tmp):
         assert abs(got - beta * SQRT_5_6) <= 1e-15 * beta, (key, got)
     assert pfc["convention"] == "pfc"
     assert "beta_n: 0.591155 (beta(e), edem, c = sqrt(5/6)) -> 0.539648 (pfc, c = 1)" in why, why
-    assert "clamp: edem clamps the total Hertz-Mindlin normal force at >= 0, pfc does not" in why, why
+    assert "clamp" not in why, why  # no convention clamps (models.md, the correction of 2026-12-17)
     back, _ = convert(tmp, os.path.join(tmp, "pfc.json"), "pfc", "edem", "edem.json")
     for key in ("beta_normal", "beta_tangential"):
         got = back["interactions"][0][key]
@@ -60,41 +60,48 @@ def test_convert_explains_what_does_not_convert(tmp):
     assert "tangential history: edem keeps a force, liggghts a displacement" in why, why
 
 
-def first_clamp(series):
-    """The first sample where edem's clamp holds the total force at 0 in contact."""
-    for k, (fn, fe) in enumerate(zip(series["contact.normal_force"], series["contact.normal_elastic_force"])):
-        if fn == 0.0 and fe > 0.0:
-            return k
-    return None
+def test_convert_carries_the_clamp(tmp):
+    """The clamp is an interaction's own option, not a convention's rule:
+    convert keeps it as it is and says so."""
+    card = scene_a_card(tmp, 0.1)
+    text = json.load(open(card))
+    text["interactions"][0]["clamp_normal_force"] = True
+    json.dump(text, open(card, "w"))
+    pfc, why = convert(tmp, card, "edem", "pfc", "pfc.json")
+    assert pfc["interactions"][0]["clamp_normal_force"] is True, pfc
+    assert "  clamp_normal_force: true kept: the clamp of the total normal force at >= 0 is the interaction's " \
+           "own option, the same in edem and pfc\n" in why, why
 
 
 def test_converted_pfc_card_reproduces_edem_forces(tmp):
-    """Scene A, e = 0.1: the pfc run with the converted card has the edem
-    run's forces to 1e-12 relative until edem's clamp acts (which no pfc
-    parameter reproduces); e = 1 agrees over the whole run."""
-    for case, e in (("hertz-e0.1", 0.1), ("hertz-e1", 1.0)):
+    """Scene A: the pfc run with the converted card has the edem run's
+    forces to 1e-12 relative over the whole run, with and without the clamp
+    (neither convention clamps unless the interaction asks)."""
+    for case, e, clamp in (("hertz-e0.1", 0.1, False), ("hertz-e1", 1.0, False), ("hertz-e0.1", 0.1, True)):
         card = scene_a_card(tmp, e)
+        if clamp:
+            text = json.load(open(card))
+            text["interactions"][0]["clamp_normal_force"] = True
+            json.dump(text, open(card, "w"))
         pfc, _ = convert(tmp, card, "edem", "pfc", f"pfc-{case}.json")
         edem_csv, pfc_csv = os.path.join(tmp, f"edem-{case}.csv"), os.path.join(tmp, f"pfc-{case}.csv")
-        run("run", scene("A-normal-collision.json"), "--case", case, "--no-trace", "--quiet", "--csv", edem_csv)
+        clamp_set = ["--set", "interactions[0].clamp_normal_force=true"] if clamp else []
+        run("run", scene("A-normal-collision.json"), "--case", case, "--no-trace", "--quiet", "--csv", edem_csv,
+            *clamp_set)
         run("run", scene("A-normal-collision.json"), "--case", case, "--no-trace", "--quiet", "--csv", pfc_csv,
             "--set", "convention=pfc", "--set", "interactions=" + json.dumps(pfc["interactions"]))
         a, b = read_csv(edem_csv), read_csv(pfc_csv)
-        clamp = first_clamp(a)
-        end = clamp if clamp is not None else len(a["step"])
-        if e < 1:
-            assert clamp is not None and clamp > 10, clamp  # the clamp is real in this case
-            assert a["contact.normal_force"][clamp] != b["contact.normal_force"][clamp]
         worst = 0.0
         for key in ("contact.normal_force", "contact.normal_elastic_force", "contact.overlap_ratio",
                     "particle[0].vx", "particle[1].vx"):
-            for x, y in zip(a[key][:end], b[key][:end]):
+            assert len(a[key]) == len(b[key])
+            for x, y in zip(a[key], b[key]):
                 scale = max(abs(x), abs(y))
                 if scale > 0:
                     worst = max(worst, abs(x - y) / scale)
         assert worst <= 1e-12, worst
-        report(f"{case}: {end} samples agree to {worst:.3g} relative"
-               + (f"; edem clamps from step {int(a['step'][clamp])}" if clamp is not None else ""))
+        report(f"{case}{' clamped' if clamp else ''}: {len(a['step'])} samples agree to {worst:.3g} relative, "
+               f"rebound {-a['particle[0].vx'][-1]:.6f} m/s")
 
 
 def test_convert_errors(tmp):
@@ -167,6 +174,10 @@ def test_liggghts_deck_runs_and_agrees(tmp):
     theirs, ours = peak_force(tmp, folder, "liggghts"), demtrace_peak(tmp, "hertz-e0.1", "liggghts")
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LIGGGHTS {theirs!r} N, demtrace liggghts {ours!r} N")
+    # LIGGGHTS' default (limitForce off) does not clamp: it rebounds at e, as demtrace does
+    theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
+    report(f"rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s")
+    assert abs(theirs - ours) <= 1e-9 * ours and abs(ours - 0.1) < 0.01 * 0.1, (theirs, ours)
 
 
 def test_lammps_deck_runs_and_agrees(tmp):
@@ -182,6 +193,48 @@ def test_lammps_deck_runs_and_agrees(tmp):
     ours = demtrace_peak(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
+
+
+def final_speed(tmp, folder, code):
+    series_csv = os.path.join(tmp, f"{code}-speed.csv")
+    run("import", os.path.join(folder, "out.dump"), "--code", code, "--csv", series_csv)
+    return -read_csv(series_csv)["particle[0].vx"][-1]
+
+
+def demtrace_rebound(tmp, case, convention, *sets):
+    out = os.path.join(tmp, f"rebound-{convention}.csv")
+    args = ["run", scene("A-normal-collision.json"), "--case", case, "--set", f"convention={convention}",
+            "--no-trace", "--quiet", "--csv", out]
+    for s in sets:
+        args += ["--set", s]
+    run(*args)
+    return -read_csv(out)["particle[0].vx"][-1]
+
+
+def test_peer_decks_honour_the_clamp(tmp):
+    """clamp_normal_force on: LIGGGHTS' limitForce on and LAMMPS'
+    limit_damping, whose rebounds agree with demtrace's clamped run (the
+    clamp acts late in the rebound, so the rebound speed is what shows it)."""
+    clamp = "interactions[0].clamp_normal_force=true"
+    if peer("liggghts"):
+        folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1", clamp)
+        text = open(os.path.join(folder, "in.deck")).read()
+        assert "pair_style gran model hertz tangential history limitForce on\n" in text, text
+        run_peer("liggghts", folder)
+        theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts", clamp)
+        free = demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
+        report(f"clamped rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
+        assert abs(theirs - ours) <= 1e-9 * ours and ours > 2 * free, (theirs, ours, free)
+    if peer("lmp"):
+        sets = (clamp, "interactions[0].restitution=0.5")
+        folder = deck(tmp, "A-normal-collision.json", "lammps", "hertz-e1", *sets)
+        text = open(os.path.join(folder, "in.deck")).read()
+        assert re.search(r"damping tsuji limit_damping\n", text), text
+        run_peer("lmp", folder)
+        theirs, ours = final_speed(tmp, folder, "lammps"), demtrace_rebound(tmp, "hertz-e1", "liggghts", *sets)
+        free = demtrace_rebound(tmp, "hertz-e1", "liggghts", sets[1])
+        report(f"clamped rebound: LAMMPS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
+        assert abs(theirs - ours) <= 1e-9 * ours and ours > free, (theirs, ours, free)
 
 
 def test_drawdown_deck_parses_in_liggghts(tmp):
@@ -217,6 +270,9 @@ def test_deck_refusals(tmp):
         ([d, "--code", "lammps"],
          f"{d}: 2 materials; the LAMMPS deck takes one material for particles and walls (pair_coeff mixing of "
          "hertz/material is not mapped), expected one"),
+        ([d, "--code", "liggghts", "--set", "interactions[0].clamp_normal_force=true"],
+         f"{d}: the pellet-geometry interaction does not clamp the normal force while another does; LIGGGHTS' "
+         "limitForce holds for every pair, expected clamp_normal_force the same in every interaction"),
         ([a, "--case", "hertz-e1", "--code", "cfdem"], 'demtrace deck: --code: expected liggghts or lammps, got "cfdem"'),
     ]
     for args, message in cases:

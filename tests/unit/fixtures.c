@@ -12,8 +12,10 @@ collision_setup collision_defaults(void)
         .shear_modulus = 5e6,
         .friction = 0.1,
         .offset = 0.0,
+        .time_step = 5e-5,
         .integrator = DT_INTEGRATOR_VELOCITY_VERLET,
         .convention = DT_CONVENTION_EDEM,
+        .beta_factor = 1.0,
         .eepa = ore_eepa(0.0),
     };
     return s;
@@ -35,7 +37,7 @@ void collision_scene(dt_scene *scene, const collision_setup *setup)
 {
     memset(scene, 0, sizeof *scene);
     strcpy(scene->name, "collision");
-    scene->time_step = 5e-5;
+    scene->time_step = setup->time_step;
     scene->duration = 0.1;
     scene->integrator = setup->integrator;
     scene->convention = setup->convention;
@@ -54,8 +56,9 @@ void collision_scene(dt_scene *scene, const collision_setup *setup)
     dt_interaction *in = &scene->interactions[0];
     in->model = setup->model;
     in->restitution = setup->restitution;
-    in->beta_normal = in->beta_tangential = dt_damping_ratio(setup->restitution);
+    in->beta_normal = in->beta_tangential = setup->beta_factor * dt_damping_ratio(setup->restitution);
     in->friction = setup->friction;
+    in->clamp_normal_force = setup->clamp_normal_force;
     in->eepa = setup->eepa;
 
     scene->particle_count = 2;

@@ -12,13 +12,16 @@ typedef struct collision_setup {
     double shear_modulus;     /* Pa */
     double friction;
     double offset;            /* lateral offset of sphere 2 (scene B), m */
+    double time_step;         /* s */
     dt_integrator_kind integrator;
     dt_convention convention;
+    double beta_factor;       /* beta = beta_factor beta(e) (pfc typed as edem: sqrt(5/6)) */
+    bool clamp_normal_force;
     dt_eepa_params eepa;
 } collision_setup;
 
 /* Scene A (and B with an offset): two spheres R = 0.5 m, rho = 1000, nu = 0.3,
-** approaching at 1 m/s each along x, rotation restricted, dt = 5e-5 s. */
+** approaching at 1 m/s each along x, rotation restricted, dt = 5e-5 s unless set. */
 collision_setup collision_defaults(void);
 void collision_scene(dt_scene *scene, const collision_setup *setup);
 

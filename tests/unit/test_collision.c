@@ -43,7 +43,8 @@ static int run_collision(const collision_setup *setup, collision_result *out)
     *out = (collision_result){0};
     double prev = overlap_of(w), t_prev = 0.0, t_start = -1.0, t_end = -1.0;
     bool first = true;
-    for (int s = 0; s < 20000; s++) {
+    long steps = lround(1.0 / setup->time_step);  /* 1 s: every contact ends well before */
+    for (long s = 0; s < steps; s++) {
         if (dt_world_step(w, &err)) { printf("  step: %s\n", err.message); break; }
         double d = overlap_of(w), t = dt_world_time(w);
         if (d > out->peak_overlap) out->peak_overlap = d;
@@ -128,48 +129,124 @@ static void hertz_elastic_explicit_euler_drift(void)
     CHECK(gain < 2e-2);
 }
 
-/* Realized restitution of the damped Hertz contact.
-**
-** Without a clamp on the total normal force (the liggghts convention) the
-** damping formula 2 sqrt(5/6) beta sqrt(m* k_n) reproduces the input e to
-** within 1 % (pfc's factor 1 instead of sqrt(5/6) damps more). The edem convention clamps the total normal force at >= 0:
-** late in the rebound the viscous term would pull the spheres together, the
-** clamp removes that pull, less energy is dissipated and the realized e is
-** higher than the input, by far at low e. Those measured values (0.1728 for
-** e = 0.01, 0.2526 for e = 0.1) are asserted so that a change shows. */
-static double rebound_of(double restitution, dt_convention convention, collision_result *r)
+/* An independent reference for the realized restitution, written for this
+** test: the overlap d of the head-on collision obeys
+**     m* d'' = -F_n,  F_n = (4/3) E* sqrt(R*) d^(3/2) + 2 c beta sqrt(m* k_n) d',
+**     k_n = 2 E* sqrt(R* d)        (spec: models.md, Hertz-Mindlin)
+** with F_n held at >= 0 where the pair clamps. Classical fourth-order
+** Runge-Kutta at 1/100 of the engine's time step, from d = 0, d' = v until
+** d is 0 again; the restitution is the exit speed over v. */
+static double hertz_force(double d, double rate, double e_star, double r_eff, double m_eff,
+                          double damping, bool clamp)
 {
-    collision_setup s = collision_defaults();
-    s.restitution = restitution;
-    s.convention = convention;
-    if (run_collision(&s, r) != 0) return NAN;
+    d = fmax(d, 0.0);  /* a Runge-Kutta stage may look just past the end */
+    double root = sqrt(r_eff * d);
+    double f = 4.0 / 3.0 * e_star * root * d + damping * sqrt(m_eff * 2.0 * e_star * root) * rate;
+    return clamp ? fmax(f, 0.0) : f;
+}
+
+static double reference_restitution(const collision_setup *s, double v)
+{
+    const double radius = 0.5, density = 1000.0, poisson = 0.3;
+    double e_star = 2.0 * s->shear_modulus * (1.0 + poisson) / (2.0 * (1.0 - poisson * poisson));
+    double m_eff = 0.5 * density * 4.0 / 3.0 * M_PI * radius * radius * radius, r_eff = 0.5 * radius;
+    double c_conv = s->convention == DT_CONVENTION_PFC ? 1.0 : sqrt(5.0 / 6.0);
+    double damping = 2.0 * c_conv * s->beta_factor * dt_damping_ratio(s->restitution);
+    double h = 5e-7, d = 0.0, rate = v;
+    for (long k = 0; k < 100000000L; k++) {
+#define ACCEL(dd, rr) (-hertz_force(dd, rr, e_star, r_eff, m_eff, damping, s->clamp_normal_force) / m_eff)
+        double k1d = rate, k1r = ACCEL(d, rate);
+        double k2d = rate + 0.5 * h * k1r, k2r = ACCEL(d + 0.5 * h * k1d, k2d);
+        double k3d = rate + 0.5 * h * k2r, k3r = ACCEL(d + 0.5 * h * k2d, k3d);
+        double k4d = rate + h * k3r, k4r = ACCEL(d + h * k3d, k4d);
+#undef ACCEL
+        double d_next = d + h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d);
+        double rate_next = rate + h / 6.0 * (k1r + 2.0 * k2r + 2.0 * k3r + k4r);
+        if (k > 0 && d_next <= 0.0) {
+            /* the exit speed where d crosses 0, linear within the step */
+            double f = d / (d - d_next);
+            return -(rate + f * (rate_next - rate)) / v;
+        }
+        d = d_next;
+        rate = rate_next;
+    }
+    return NAN;
+}
+
+/* The realized restitution of the damped Hertz contact.
+**
+** No convention clamps the total normal force (spec: models.md, the
+** correction of 2026-12-17): edem and liggghts damp with
+** 2 sqrt(5/6) beta(e) sqrt(m* k_n) and pfc, with its factor 1, reproduces
+** them when beta is typed as beta(e) sqrt(5/6), as the source does. The
+** reference gives e itself (to 1e-6, for every e); the engine rebounds
+** within 1.05 % of it at dt = 5e-5 s: at e = 0.01 it is 1.001 % short, the
+** time step's error (the next test), so the spec's "within 1 %" holds at
+** e = 0.1 and 1 and misses by 0.001 % at 0.01. With an interaction's clamp on, late in the
+** rebound the viscous pull is removed, less energy is dissipated and the
+** realized e is far above the input at low e; the reference with the clamp
+** gives those values. */
+static double rebound_of(const collision_setup *s, collision_result *r)
+{
+    if (run_collision(s, r) != 0) return NAN;
     return 0.5 * (r->rebound_speed[0] + r->rebound_speed[1]);
 }
 
-static void realized_restitution_unclamped(void)
+static void realized_restitution_in_every_convention(void)
 {
     const double levels[] = {0.01, 0.1, 1.0};
-    for (int k = 0; k < 3; k++) {
-        collision_result r;
-        double realized = rebound_of(levels[k], DT_CONVENTION_LIGGGHTS, &r);
-        dt_test_report("unclamped, e = %.2f: realized %.6f (off %.2f %%)", levels[k], realized,
-                       100 * (realized / levels[k] - 1));
-        CHECK_REL(realized, levels[k], 0.05);
-    }
+    const dt_convention conventions[] = {DT_CONVENTION_EDEM, DT_CONVENTION_PFC, DT_CONVENTION_LIGGGHTS};
+    for (int c = 0; c < 3; c++)
+        for (int k = 0; k < 3; k++) {
+            collision_setup s = collision_defaults();
+            s.restitution = levels[k];
+            s.convention = conventions[c];
+            if (conventions[c] == DT_CONVENTION_PFC) s.beta_factor = sqrt(5.0 / 6.0);
+            collision_result r;
+            double realized = rebound_of(&s, &r), reference = reference_restitution(&s, 2.0);
+            dt_test_report("%s, e = %.2f: realized %.6f, reference %.6f (off e by %.2f %%)",
+                           dt_convention_name(conventions[c]), levels[k], realized, reference,
+                           100 * (realized / levels[k] - 1));
+            CHECK_REL(reference, levels[k], 1e-4);
+            CHECK_REL(realized, reference, 0.0105);
+        }
 }
 
-static void realized_restitution_edem_clamped(void)
+/* The 1 % by which the engine's e = 0.01 falls short of the reference at
+** dt = 5e-5 s is the time step's: velocity Verlet damps with the velocity
+** of the half step, an error of first order, so it halves with dt. */
+static void realized_restitution_converges_with_the_time_step(void)
+{
+    double error[3];
+    for (int k = 0; k < 3; k++) {
+        collision_setup s = collision_defaults();
+        s.restitution = 0.01;
+        s.time_step = 5e-5 / (1 << k);
+        collision_result r;
+        double realized = rebound_of(&s, &r), reference = reference_restitution(&s, 2.0);
+        error[k] = fabs(realized / reference - 1.0);
+        dt_test_report("dt = %.4g s: realized %.8f, reference %.8f, off %.3e", s.time_step, realized, reference,
+                       error[k]);
+    }
+    CHECK(error[1] < 0.6 * error[0] && error[2] < 0.6 * error[1]);
+}
+
+static void realized_restitution_with_the_clamp(void)
 {
     const double levels[] = {0.01, 0.1, 1.0};
-    const double measured[] = {0.17275, 0.25262, 1.0};
     double realized[3];
     for (int k = 0; k < 3; k++) {
+        collision_setup s = collision_defaults();
+        s.restitution = levels[k];
+        s.clamp_normal_force = true;
         collision_result r;
-        realized[k] = rebound_of(levels[k], DT_CONVENTION_EDEM, &r);
-        dt_test_report("edem, e = %.2f: realized %.6f, peak overlap %.6g m, duration %.6g s",
-                       levels[k], realized[k], r.peak_overlap, r.duration);
-        CHECK_REL(realized[k], measured[k], 1e-3);
+        realized[k] = rebound_of(&s, &r);
+        double reference = reference_restitution(&s, 2.0);
+        dt_test_report("clamped, e = %.2f: realized %.6f, reference %.6f", levels[k], realized[k], reference);
+        CHECK_REL(realized[k], reference, 2e-3);
     }
+    /* far above the input at low e (about 0.17 and 0.25) */
+    CHECK(realized[0] > 10 * levels[0] && realized[1] > 2 * levels[1]);
     CHECK(realized[0] < realized[1] && realized[1] < realized[2]);
 }
 
@@ -229,8 +306,9 @@ static void liggghts_coulomb_limit_is_mu_times_normal_force(void)
 }
 
 DT_TESTS(DT_TEST(hertz_elastic_velocity_verlet), DT_TEST(hertz_elastic_symplectic_euler),
-         DT_TEST(hertz_elastic_explicit_euler_drift), DT_TEST(realized_restitution_unclamped),
-         DT_TEST(realized_restitution_edem_clamped),
+         DT_TEST(hertz_elastic_explicit_euler_drift), DT_TEST(realized_restitution_in_every_convention),
+         DT_TEST(realized_restitution_converges_with_the_time_step),
+         DT_TEST(realized_restitution_with_the_clamp),
          DT_TEST(softer_contact_overlaps_more_and_longer),
          DT_TEST(oblique_collision_scales_with_friction),
          DT_TEST(liggghts_coulomb_limit_is_mu_times_normal_force))

@@ -39,7 +39,7 @@ static double uniform(uint64_t *state, double lo, double hi)
 }
 
 /* Pellet-like pairs: 0 and 1 with rolling resistance (1 with mu_r = 0),
-** 2 without, 3 with a large friction. */
+** 2 without, 3 with a large friction; 1 and 3 clamp the normal force. */
 static void fill_params(dt_pair_params params[PAIRS])
 {
     memset(params, 0, PAIRS * sizeof *params);
@@ -54,6 +54,7 @@ static void fill_params(dt_pair_params params[PAIRS])
         pp->root_kt_over_kn = sqrt(4.0 * pp->g_star / pp->e_star);
         pp->friction = q == 3 ? 0.9 : 0.21;
         pp->has_rolling = q != 2;
+        pp->clamp_normal = q == 1 || q == 3;
         pp->rolling_friction = q == 0 || q == 3 ? 0.1 : 0.0;
     }
 }

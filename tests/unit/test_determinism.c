@@ -8,6 +8,7 @@
 #include "harness.h"
 #include "trace/canonical.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 /* Hashes of every step of a run, into hashes[steps]. */
@@ -122,6 +123,51 @@ static void nondeterministic_mode_differs(void)
     dt_scene_free(&scene);
 }
 
-DT_TESTS(DT_TEST(scene_a_hashes_equal_across_threads), DT_TEST(scene_b_hashes_equal_across_threads),
+/* The trace's counters count what happened: scene B's grazing contact,
+** stepped here, slides on its Coulomb limit (|S| = mu_s F_n^elastic after
+** the step) and, with the clamp and e = 0.1, has its total normal force
+** held at 0 while the elastic force is still positive. Counting those
+** steps from the contact's state gives the counters' values, and the
+** counters are the same for 1, 2 and 3 threads. */
+static void counters_count_slides_and_clamps(void)
+{
+    collision_setup s = collision_defaults();
+    s.offset = 0.99;
+    s.friction = 0.3;
+    s.restitution = 0.1;
+    s.clamp_normal_force = true;
+    dt_scene scene;
+    collision_scene(&scene, &s);
+    scene.duration = 0.6;  /* the spheres meet at 0.43 s and part 0.07 s later */
+    uint64_t slides[3] = {0}, clamps[3] = {0}, seen_slides = 0, seen_clamps = 0;
+    for (int t = 0; t < 3; t++) {
+        dt_run_options options = {.threads = t + 1};
+        dt_error err;
+        dt_world *w = dt_world_create(&scene, &options, &err);
+        CHECK_MSG(w != NULL, "%s", w ? "" : err.message);
+        if (!w) break;
+        for (int k = 0; k < 12000; k++) {
+            CHECK(dt_world_step(w, &err) == 0);
+            if (t > 0 || w->pp.count == 0 || !w->pp.touching[0]) continue;
+            const double *S = &w->pp.spring[0];
+            double limit = s.friction * w->pp.fn_elastic[0];
+            seen_slides += fabs(sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]) - limit) <= 1e-12 * limit;
+            seen_clamps += w->pp.fn_total[0] == 0.0 && w->pp.fn_elastic[0] > 0.0;
+        }
+        slides[t] = w->stats.coulomb_slides;
+        clamps[t] = w->stats.normal_clamps;
+        dt_world_destroy(w);
+    }
+    dt_test_report("scene B, mu_s 0.3, clamped: %llu slides and %llu clamps counted in the state, "
+                   "counters %llu / %llu / %llu slides and %llu / %llu / %llu clamps for 1 / 2 / 3 threads",
+                   (unsigned long long)seen_slides, (unsigned long long)seen_clamps,
+                   (unsigned long long)slides[0], (unsigned long long)slides[1], (unsigned long long)slides[2],
+                   (unsigned long long)clamps[0], (unsigned long long)clamps[1], (unsigned long long)clamps[2]);
+    CHECK(seen_slides > 100 && seen_clamps > 10);
+    for (int t = 0; t < 3; t++) CHECK(slides[t] == seen_slides && clamps[t] == seen_clamps);
+    dt_scene_free(&scene);
+}
+
+DT_TESTS(DT_TEST(counters_count_slides_and_clamps), DT_TEST(scene_a_hashes_equal_across_threads), DT_TEST(scene_b_hashes_equal_across_threads),
          DT_TEST(scene_c_hashes_equal_across_threads), DT_TEST(bed_hertz_rolling_hashes_equal_across_threads),
          DT_TEST(bed_eepa_hashes_equal_across_threads), DT_TEST(nondeterministic_mode_differs))

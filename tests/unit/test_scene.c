@@ -99,7 +99,8 @@ static const char *const FULL =
     "     'friction': 0.37, 'rolling_friction': 0.1, 'beta_normal': 0.5, 'beta_tangential': 0.25,"
     "     'eepa': {'pull_off_force': -0.0025, 'plasticity_ratio': 0.2, 'loading_exponent': 1.5,"
     "              'adhesion_exponent': 1.5, 'surface_energy': 8, 'tangential_stiffness_factor': 0.4}},"
-    "   {'materials': ['ore', 'ore'], 'model': 'hertz_mindlin', 'restitution': 1, 'friction': 0}],"
+    "   {'materials': ['ore', 'ore'], 'model': 'hertz_mindlin', 'restitution': 1, 'friction': 0,"
+    "    'clamp_normal_force': true}],"
     " 'particles': [{'material': 'ore', 'radius': 0.005, 'position': [0, 0, 0.0175],"
     "                'angular_velocity': [0, 1, 0]}],"
     " 'walls': [{'name': 'plane', 'type': 'plane', 'point': [0, 0, 0], 'normal': [0, 0, 2],"
@@ -133,6 +134,7 @@ static void loads_every_field(void)
     CHECK(in->eepa.adhesion_exponent == 1.5);
     CHECK(in->eepa.tangential_stiffness_factor == 0.4);
     CHECK(s.interactions[1].beta_normal == 0);
+    CHECK(!in->clamp_normal_force && s.interactions[1].clamp_normal_force);
     CHECK(s.particles[0].angular_velocity[1] == 1 && !s.particles[0].fixed_rotation);
     CHECK(s.wall_count == 2);
     const dt_wall_def *plane = &s.walls[0], *slide = &s.walls[1];
@@ -221,7 +223,7 @@ static void errors_unknown_keys(void)
                             " 'restitution': 0.1, 'friction': 0.1, 'mu_r': 0.1}", NULL),
                  "scene.json: interactions[0].mu_r: unknown key; expected one of materials, "
                  "model, restitution, friction, rolling_friction, beta_normal, "
-                 "beta_tangential, eepa");
+                 "beta_tangential, clamp_normal_force, eepa");
     EXPECT_ERROR(scene_with("'walls': [{'name': 'f', 'type': 'plane', 'point': [0, 0, 0],"
                             " 'normal': [0, 0, 1], 'half_u': 1}],", NULL, NULL, NULL),
                  "scene.json: walls[0].half_u: unknown key; expected one of name, type, "
@@ -428,6 +430,13 @@ static void errors_eepa(void)
                             " 'restitution': 0.01, 'friction': 0.1, 'eepa': {}}", NULL),
                  "scene.json: interactions[0].eepa: expected no EEPA parameters with model "
                  "hertz_mindlin (they need \"model\": \"eepa\")");
+    EXPECT_ERROR(scene_with(NULL, NULL, "{'materials': ['glass', 'glass'], 'model': 'eepa',"
+                            " 'restitution': 0.01, 'friction': 0.1, 'clamp_normal_force': true}", NULL),
+                 "scene.json: interactions[0].clamp_normal_force: expected false with model eepa "
+                 "(the clamp acts on the Hertz-Mindlin total normal force), got true");
+    EXPECT_ERROR(scene_with(NULL, NULL, "{'materials': ['glass', 'glass'], 'model': 'hertz_mindlin',"
+                            " 'restitution': 0.01, 'friction': 0.1, 'clamp_normal_force': 1}", NULL),
+                 "scene.json: interactions[0].clamp_normal_force: expected true or false, got 1");
 }
 
 static void errors_unknown_names(void)

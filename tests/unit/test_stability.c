@@ -150,17 +150,21 @@ static void hertz_solution(double shear_modulus, double *peak, double *duration)
 
 static void restitution_extremes(void)
 {
-    /* realized values: docs/engine.md (edem clamps the total normal force) */
-    const struct { double e; dt_convention convention; double realized, tol; } cases[] = {
-        {1.0, DT_CONVENTION_EDEM, 1.0, 1e-6},
-        {1.0, DT_CONVENTION_LIGGGHTS, 1.0, 1e-6},
-        {0.01, DT_CONVENTION_EDEM, 0.17275, 1e-3},
-        {0.01, DT_CONVENTION_LIGGGHTS, 0.00990, 0.02},
+    /* realized values: the reference integration of test_collision.c (the
+    ** unclamped law rebounds at e; dt = 5e-5 s costs 1 % at e = 0.01; the
+    ** clamp raises e = 0.01 to 0.1729) */
+    const struct { double e; dt_convention convention; bool clamp; double realized, tol; } cases[] = {
+        {1.0, DT_CONVENTION_EDEM, false, 1.0, 1e-6},
+        {1.0, DT_CONVENTION_LIGGGHTS, false, 1.0, 1e-6},
+        {0.01, DT_CONVENTION_EDEM, false, 0.0100, 0.0105},
+        {0.01, DT_CONVENTION_LIGGGHTS, false, 0.0100, 0.0105},
+        {0.01, DT_CONVENTION_EDEM, true, 0.172881, 2e-3},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         collision_setup s = collision_defaults();
         s.restitution = cases[k].e;
         s.convention = cases[k].convention;
+        s.clamp_normal_force = cases[k].clamp;
         dt_scene scene;
         scene_a(&scene, &s);
         scene.duration = 0.5;  /* the damped contacts end late */
@@ -168,8 +172,9 @@ static void restitution_extremes(void)
         CHECK(run_scene(&scene, &c) == 0);
         dt_scene_free(&scene);
         double realized = 0.5 * (fabs(c.v0) + fabs(c.v1));
-        dt_test_report("e = %.2f, %s: realized %.6f, events %d", cases[k].e,
-                       dt_convention_name(cases[k].convention), realized, c.events);
+        dt_test_report("e = %.2f, %s%s: realized %.6f, events %d", cases[k].e,
+                       dt_convention_name(cases[k].convention), cases[k].clamp ? ", clamped" : "", realized,
+                       c.events);
         CHECK(c.rc == 0);
         CHECK_MSG(c.events == 0, "unexpected event %s: %s", c.kind[0], c.message[0]);
         CHECK_REL(realized, cases[k].realized, cases[k].tol);

@@ -44,6 +44,7 @@ typedef struct restart_result {
     int first_difference;  /* step, or -1 */
     size_t packed, raw;
     long contacts;
+    bool stats_kept;       /* the restored world's counters are the snapshot's */
 } restart_result;
 
 /* Run to `k`, snapshot, destroy; restore into a fresh world with `threads`
@@ -61,6 +62,7 @@ static int restart_at(const dt_scene *scene, int steps, int k, int threads,
     }
     dt_bytes scratch = {0};
     out->contacts = dt_canonical_contacts(w, &scratch);
+    dt_world_stats stats = w->stats;
     dt_world_destroy(w);
     out->packed = b.packed.size;
     out->raw = b.raw.size;
@@ -68,6 +70,9 @@ static int restart_at(const dt_scene *scene, int steps, int k, int threads,
     dt_run_options options = {.threads = threads};
     w = dt_world_create(scene, &options, &err);
     int rc = w ? dt_world_restore_snapshot(w, b.packed.data, b.packed.size, &err) : -1;
+    out->stats_kept = rc == 0 && w->stats.neighbour_builds == stats.neighbour_builds &&
+                      w->stats.coulomb_slides == stats.coulomb_slides &&
+                      w->stats.normal_clamps == stats.normal_clamps;
     out->first_difference = -1;
     dt_state_hash h;
     for (int s = k; rc == 0 && s <= steps; s++) {
@@ -95,6 +100,8 @@ static int restart_at(const dt_scene *scene, int steps, int k, int threads,
             CHECK(restart_at((scene), (steps), (ks)[q_], (threads), ref_, &r_) == 0);      \
             CHECK_MSG(r_.first_difference < 0, "%s: restarted at %d, differs at step %d",  \
                       (label), (ks)[q_], r_.first_difference);                             \
+            CHECK_MSG(r_.stats_kept, "%s: restored at %d with other counters", (label),    \
+                      (ks)[q_]);                                                           \
             dt_test_report("%s: restart at %d ok to %d (%ld live contacts; snapshot %zu "  \
                            "bytes, %zu raw)", (label), (ks)[q_], (steps), r_.contacts,     \
                            r_.packed, r_.raw);                                             \
