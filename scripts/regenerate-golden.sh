@@ -3,6 +3,7 @@
 # tolerances each states (its golden table) and golden/README.md.
 #
 #   bash scripts/regenerate-golden.sh [path/to/demtrace]   (default build/src/cli/demtrace)
+#   ONLY=D-drawdown-reduced bash scripts/regenerate-golden.sh   (one golden; README still rewritten)
 #
 # Run it in the commit that moves the physics bits, on the reference
 # toolchain (Debian 12, gcc 12.2, x86-64, the meson build's flags), and say
@@ -25,6 +26,7 @@ golden() {
     local overrides=()
     while [ "$1" != "--" ]; do overrides+=("$1"); shift; done
     shift
+    if [ -n "${ONLY:-}" ] && [ "$ONLY" != "$name" ]; then return; fi
     echo "golden/$name.db: demtrace run $*" >&2
     "$demtrace" run "$@" --trace "golden/$name.db" --force --quiet
     "$python" - "golden/$name.db" "$note" "$kpi_rel" "$kpi_abs" "$position" "$velocity" \
@@ -76,9 +78,9 @@ golden C-rolling-slope-mu_r0.1 "scene C, mu_r 0.1: drop, settle, tilt at 0.3 s, 
     1e-9 1e-12 1e-12 1e-9 -- \
     scenes/C-rolling-slope.json --case mu_r0.1 --set duration=0.32 --set output.kpi_every=50 \
     --hash-stride 1 --snapshot-every 5000
-golden D-drawdown-reduced "reduced draw-down to 0.8 s: generation, settling, the slides opening; the flow is chaotic, so another build is judged on its bulk KPIs, and the field bounds only say the particles stayed in the box" \
+golden D-drawdown-reduced "the whole reduced draw-down (1.6 s): generation, settling, the slides opening, the flow and the heaps, with every final KPI (tests/cli/test_drawdown.py reads them here instead of running the scene again); the flow is chaotic, so another build is judged on its bulk KPIs, and the field bounds only say the particles stayed in the box" \
     0.1 1e-9 0.5 5.0 kinetic_energy_density.before_opening=5 max_overlap_ratio=1 -- \
-    scenes/D-drawdown-reduced.json --set duration=0.8 --hash-stride 10 --snapshot-every 20000
+    scenes/D-drawdown-reduced.json --hash-stride 10 --snapshot-every 20000
 
 "$python" - "$demtrace" <<'EOF'
 import os, sqlite3, sys

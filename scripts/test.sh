@@ -12,7 +12,9 @@ fail_setup() { echo "test: $1"; echo "0 passed, 1 failed"; exit 1; }
 
 [ -d "$build" ] || meson setup "$build" -Dwerror=true >/dev/null || fail_setup "meson setup failed"
 ninja -C "$build" >/dev/null || { ninja -C "$build"; fail_setup "build failed"; }
-meson test -C "$build" --num-processes 2 --print-errorlogs >"$build/test-summary.txt" 2>&1
+# setup.sh installed every tool the tests use: a test that finds one missing
+# fails here instead of skipping (tests/cli/clitest.py)
+DT_REQUIRE_TOOLS=1 meson test -C "$build" --num-processes 2 --print-errorlogs >"$build/test-summary.txt" 2>&1
 tail -n 12 "$build/test-summary.txt"
 
 if [ "${DT_SKIP_ASAN:-0}" != 1 ]; then

@@ -65,10 +65,26 @@ def near(actual, expected, rel, what):
                              f"(off by {abs(actual - expected) / abs(expected):.3g})")
 
 
+class Skip(Exception):
+    """Raised by skip(): the test could not run here (a tool is missing)."""
+
+
+def skip(reason):
+    """Skip the running test. Under DT_REQUIRE_TOOLS=1 (scripts/test.sh, so
+    CI) a skip is a failure: there the tools are installed by
+    scripts/setup.sh, and a test that silently did not run proves nothing."""
+    if os.environ.get("DT_REQUIRE_TOOLS") == "1":
+        raise AssertionError(f"required but missing: {reason}")
+    raise Skip(reason)
+
+
 def main(namespace):
+    """Runs the test_* functions; closes with "N passed, N failed[, N
+    skipped]" and returns the exit status for sys.exit: 1 when any failed,
+    77 (meson's "skipped") when every selected test was skipped, else 0."""
     tests = [(name, fn) for name, fn in namespace.items() if name.startswith("test_") and callable(fn)]
     selected = sys.argv[1:]
-    passed = failed = 0
+    passed = failed = skipped = 0
     for name, fn in tests:
         if selected and name not in selected:
             continue
@@ -78,9 +94,14 @@ def main(namespace):
                 fn(tmp)
             print(f"PASS {name}", flush=True)
             passed += 1
+        except Skip as why:
+            print(f"SKIP {name}: {why}", flush=True)
+            skipped += 1
         except Exception as e:  # a failed assertion or a crash of the tool
             print(f"FAIL {name}: {e}", flush=True)
             traceback.print_exc(limit=-2, file=sys.stdout)
             failed += 1
-    print(f"{passed} passed, {failed} failed")
-    return 1 if failed else 0
+    print(f"{passed} passed, {failed} failed" + (f", {skipped} skipped" if skipped else ""))
+    if failed:
+        return 1
+    return 77 if skipped and not passed else 0

@@ -23,18 +23,10 @@ def bisect(*args):
     return code, out
 
 
-def has_perturb():
-    return "--perturb" in run("run", "--help")[1]
-
-
 B_RUN = ["--case", "mu0.3-e1", "--set", "duration=0.1", "--snapshot-every", "600", "--quiet", "--force"]
 
 
 def test_perturbed_bit_is_named_to_step_particle_and_field(tmp):
-    if not has_perturb():
-        report("skipped: this demtrace run has no --perturb yet (include/demtrace/perturb.h names the hook); "
-               "tests/unit/test_bisect.c covers the same cases through the library")
-        return
     base = os.path.join(tmp, "base.db")
     run("run", scene("B-shear-collision.json"), *B_RUN, "--trace", base)
     strided = os.path.join(tmp, "strided.db")

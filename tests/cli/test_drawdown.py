@@ -1,46 +1,59 @@
 """The reduced draw-down (scenes/D-drawdown-reduced.json) flows, forms a
-heap on each slide and one below, and reproduces its own recorded KPIs: a
-change in the physics, the generator or the measurements shows here.
+heap on each slide and one below, and its final KPIs are what the
+measurements give for its final state.
 
-The recorded values come from the reference toolchain (Debian 12, gcc 12.2,
-x86-64), where the run is bit-exact; the summary table prints 6 significant
-digits, hence the 5e-6 relative tolerance. The flow is chaotic: any change
-to the bits of the physics moves the angles by degrees, so this test fails
-on every such change and its values are re-recorded with the reason."""
+The run is the golden trace golden/D-drawdown-reduced.db: tests/cli/
+test_golden.py re-runs its recorded command and requires the same bits and
+the same KPIs on the reference toolchain, so this file reads the golden
+instead of running the scene a second time. What it adds: the physics is
+plausible (material flowed, the heaps stand at angles a granular heap can
+have), and `demtrace kpi` measuring the trace's last snapshot gives the
+final KPIs the run recorded (the measurement code against itself on another
+path: from a restored snapshot, not from the running world)."""
 import os
+import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene, summary  # noqa: E402
+from clitest import SOURCE, main, near, report, run, summary  # noqa: E402
 
-# name: value printed by `demtrace run` (6 significant digits); re-recorded
-# on 2026-12-17 when the edem convention stopped clamping the normal force
-RECORDED = {
-    "mass_lower_compartment.before_opening": 0.0,
-    "voidage.before_opening": 0.550314,
-    "kinetic_energy_density.before_opening": 0.0690301,
-    "bulk_density.before_opening": 1663.84,
-    "mass_lower_compartment.end": 1.26092,
-    "angle_of_repose.top.left": 66.0629,
-    "angle_of_repose.top.right": 56.6115,
-    "angle_of_repose.top.mean": 61.3372,
-    "angle_of_repose.bottom.left": 39.6335,
-    "angle_of_repose.bottom.right": 37.9159,
-    "angle_of_repose.bottom.mean": 38.7747,
-}
+GOLDEN = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
 
 
-def test_reduced_drawdown_flows_and_keeps_its_kpis(tmp):
-    _, out, err = run("run", scene("D-drawdown-reduced.json"), "--threads", "2", cwd=tmp)
-    values = summary(out)
-    for name, value in values.items():
+def recorded(sql):
+    db = sqlite3.connect(GOLDEN)
+    try:
+        return db.execute(sql).fetchall()
+    finally:
+        db.close()
+
+
+def test_reduced_drawdown_flows_and_forms_heaps(_tmp):
+    finals = dict(recorded("SELECT name, value FROM kpi_final WHERE run = 1"))
+    for name, value in sorted(finals.items()):
         report(f"{name:44s} {value:.6g}")
-    assert values["mass_lower_compartment.end"] > 0.5, "material must flow into the lower compartment"
-    assert 10 < values["angle_of_repose.bottom.mean"] < 70 and 10 < values["angle_of_repose.top.mean"] < 80
-    for name, expected in RECORDED.items():
-        actual = values[name]
-        assert abs(actual - expected) <= 5e-6 * max(abs(expected), 1e-12) + 1e-12, \
-            f"{name} = {actual}, recorded {expected}"
+    ((duration, last_step),) = recorded("SELECT duration, (SELECT max(step) FROM steps) FROM runs WHERE id = 1")
+    assert duration == 1.6 and last_step == 80000, (duration, last_step)
+    assert finals["mass_lower_compartment.before_opening"] == 0.0, "nothing passes a closed floor"
+    assert finals["mass_lower_compartment.end"] > 0.5, "material must flow into the lower compartment"
+    # the settled loose bed: a random packing of spheres, voidage 0.36 to 0.6
+    assert 0.36 < finals["voidage.before_opening"] < 0.6
+    for heap in ("top.left", "top.right", "bottom.left", "bottom.right"):
+        assert 10 < finals[f"angle_of_repose.{heap}"] < 80, heap
+
+
+def test_final_kpis_are_the_measurement_of_the_final_state(_tmp):
+    ((last_snapshot,),) = recorded("SELECT max(step) FROM snapshots WHERE run = 1")
+    assert last_snapshot == 80000, last_snapshot
+    _, out, _ = run("kpi", GOLDEN, "--step", str(last_snapshot))
+    measured = summary(out)
+    finals = dict(recorded("SELECT name, value FROM kpi_final WHERE run = 1"))
+    report(f"kpi --step {last_snapshot}: {measured}")
+    # kpi prints 6 significant digits
+    near(measured["mass_lower_compartment.state"], finals["mass_lower_compartment.end"], 5e-6, "mass below")
+    for name, value in finals.items():
+        if name.startswith("angle_of_repose."):
+            near(measured[name], value, 5e-6, name)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import re
 import shutil
 import subprocess
 
-from clitest import DEMTRACE, main, read_csv, report, run, scene
+from clitest import DEMTRACE, main, read_csv, report, run, scene, skip
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
@@ -122,11 +122,9 @@ def test_convert_errors(tmp):
     assert stderr.strip() == 'demtrace convert: --to: expected one of edem, pfc, liggghts, got "yade"', stderr
 
 
-def peer(program):
-    if shutil.which(program):
-        return True
-    report(f"skipped: {program} is not installed (scripts/setup.sh installs it)")
-    return False
+def need_peer(program):
+    if not shutil.which(program):
+        skip(f"{program} is not installed (scripts/setup.sh installs it)")
 
 
 def run_peer(program, folder, deck="in.deck"):
@@ -165,8 +163,7 @@ def demtrace_peak(tmp, case, convention, *sets):
 def test_liggghts_deck_runs_and_agrees(tmp):
     """Scene A, e = 0.1, in LIGGGHTS: the peak force of the dump agrees with
     demtrace's liggghts convention to 1e-12 (measured: 1e-16)."""
-    if not peer("liggghts"):
-        return
+    need_peer("liggghts")
     folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1")
     text = open(os.path.join(folder, "in.deck")).read()
     assert "pair_style gran model hertz tangential history\n" in text, text
@@ -182,8 +179,7 @@ def test_liggghts_deck_runs_and_agrees(tmp):
 
 def test_lammps_deck_runs_and_agrees(tmp):
     """Scene A at e = 0.5 in LAMMPS (damping tsuji with alpha = sqrt(5) beta)."""
-    if not peer("lmp"):
-        return
+    need_peer("lmp")
     folder = deck(tmp, "A-normal-collision.json", "lammps", "hertz-e1", "interactions[0].restitution=0.5")
     text = open(os.path.join(folder, "in.deck")).read()
     assert re.search(r"pair_coeff \* \* hertz/material 13000000 0\.\d+ 0\.29999999999999999 tangential mindlin "
@@ -211,37 +207,42 @@ def demtrace_rebound(tmp, case, convention, *sets):
     return -read_csv(out)["particle[0].vx"][-1]
 
 
-def test_peer_decks_honour_the_clamp(tmp):
-    """clamp_normal_force on: LIGGGHTS' limitForce on and LAMMPS'
-    limit_damping, whose rebounds agree with demtrace's clamped run (the
-    clamp acts late in the rebound, so the rebound speed is what shows it)."""
-    clamp = "interactions[0].clamp_normal_force=true"
-    if peer("liggghts"):
-        folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1", clamp)
-        text = open(os.path.join(folder, "in.deck")).read()
-        assert "pair_style gran model hertz tangential history limitForce on\n" in text, text
-        run_peer("liggghts", folder)
-        theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts", clamp)
-        free = demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
-        report(f"clamped rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
-        assert abs(theirs - ours) <= 1e-9 * ours and ours > 2 * free, (theirs, ours, free)
-    if peer("lmp"):
-        sets = (clamp, "interactions[0].restitution=0.5")
-        folder = deck(tmp, "A-normal-collision.json", "lammps", "hertz-e1", *sets)
-        text = open(os.path.join(folder, "in.deck")).read()
-        assert re.search(r"damping tsuji limit_damping\n", text), text
-        run_peer("lmp", folder)
-        theirs, ours = final_speed(tmp, folder, "lammps"), demtrace_rebound(tmp, "hertz-e1", "liggghts", *sets)
-        free = demtrace_rebound(tmp, "hertz-e1", "liggghts", sets[1])
-        report(f"clamped rebound: LAMMPS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
-        assert abs(theirs - ours) <= 1e-9 * ours and ours > free, (theirs, ours, free)
+CLAMP = "interactions[0].clamp_normal_force=true"
+
+
+def test_liggghts_deck_honours_the_clamp(tmp):
+    """clamp_normal_force on is LIGGGHTS' limitForce on: the rebounds agree
+    (the clamp acts late in the rebound, so the rebound speed shows it)."""
+    need_peer("liggghts")
+    folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1", CLAMP)
+    text = open(os.path.join(folder, "in.deck")).read()
+    assert "pair_style gran model hertz tangential history limitForce on\n" in text, text
+    run_peer("liggghts", folder)
+    theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts", CLAMP)
+    free = demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
+    report(f"clamped rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
+    assert abs(theirs - ours) <= 1e-9 * ours and ours > 2 * free, (theirs, ours, free)
+
+
+def test_lammps_deck_honours_the_clamp(tmp):
+    """clamp_normal_force on is LAMMPS' limit_damping (scene A at e = 0.5,
+    where LAMMPS' damping tsuji reproduces the damping)."""
+    need_peer("lmp")
+    sets = (CLAMP, "interactions[0].restitution=0.5")
+    folder = deck(tmp, "A-normal-collision.json", "lammps", "hertz-e1", *sets)
+    text = open(os.path.join(folder, "in.deck")).read()
+    assert re.search(r"damping tsuji limit_damping\n", text), text
+    run_peer("lmp", folder)
+    theirs, ours = final_speed(tmp, folder, "lammps"), demtrace_rebound(tmp, "hertz-e1", "liggghts", *sets)
+    free = demtrace_rebound(tmp, "hertz-e1", "liggghts", sets[1])
+    report(f"clamped rebound: LAMMPS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
+    assert abs(theirs - ours) <= 1e-9 * ours and ours > free, (theirs, ours, free)
 
 
 def test_drawdown_deck_parses_in_liggghts(tmp):
     """The draw-down deck (primitive walls, STL slides, fix move/mesh, three
     run chunks) runs a few steps of each chunk."""
-    if not peer("liggghts"):
-        return
+    need_peer("liggghts")
     folder = deck(tmp, "D-drawdown-reduced.json", "liggghts")
     text = open(os.path.join(folder, "in.deck")).read()
     assert "fix move_slide_left all move/mesh mesh slide_left linear -0.20000000000000001 0 0\n" in text, text

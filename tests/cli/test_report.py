@@ -123,9 +123,10 @@ def test_report_in_headless_chromium(tmp):
     assert d["missing"] == [] and c["missing"] == [], (d["missing"], c["missing"])
     # the KPI table holds the trace's values, to the bit
     finals = trace_finals(GOLDEN_D)
+    heaps = {f"angle_of_repose.{level}.{side}" for level in ("top", "bottom") for side in ("left", "right", "mean")}
     assert set(finals) == {"bulk_density.before_opening", "kinetic_energy_density.before_opening",
                            "mass_lower_compartment.before_opening", "voidage.before_opening",
-                           "mass_lower_compartment.end"}, finals
+                           "mass_lower_compartment.end"} | heaps, finals
     assert set(d["kpis"]) == set(finals), d["kpis"]
     for name, value in finals.items():
         assert d["kpis"][name] == [repr(value)], (name, d["kpis"][name], value)

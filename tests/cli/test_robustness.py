@@ -101,4 +101,4 @@ def test_bad_limits_are_refused(tmp):
 
 
 if __name__ == "__main__":
-    main(globals())
+    sys.exit(main(globals()))
