@@ -63,6 +63,14 @@ typedef struct dt_run_control {
 int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
                  const dt_run_control *control, dt_error *err);
 
+/* The final KPIs the run loop measures after the world's current step when
+** it continues from there, as the "<when>" of their names "<kpi>.<when>"
+** ("before_opening", "end"): a resumed run deletes these and measures them
+** again, and keeps the others, measured before its snapshot. Returns how
+** many were written to `when`. */
+#define DT_RUN_FINAL_STAGES 2
+int dt_run_final_kpis_ahead(const dt_world *world, const char *when[DT_RUN_FINAL_STAGES]);
+
 /* Total steps of a scene: round(duration / time_step). */
 uint64_t dt_scene_step_count(const dt_scene *scene);
 

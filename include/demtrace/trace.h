@@ -7,9 +7,10 @@
 ** records the run's identity, a state hash every hash_stride steps,
 ** zstd-compressed snapshots every snapshot_every steps (step 0 and the final
 ** step always), the KPI series and events. Writes are batched in
-** transactions; a snapshot and every hash before it are committed when the
-** snapshot is written, so a run killed at any moment leaves a valid database
-** that can be resumed from its last snapshot.
+** transactions; a snapshot is committed when the step after it begins,
+** with every row of its step and the steps before it, so a run killed at
+** any moment leaves a valid database that can be resumed from its last
+** snapshot.
 **
 ** Reading: dt_trace_open() opens a trace read-only after checking that it is
 ** a demtrace trace of this schema version and intact (PRAGMA quick_check);
@@ -60,7 +61,8 @@ dt_trace_output *dt_trace_output_open_study(const char *path, const dt_trace_opt
 dt_output dt_trace_output_make(dt_trace_output *trace);
 /* The run's id once begin has run (0 before). */
 int64_t dt_trace_output_run(const dt_trace_output *trace);
-/* A final KPI of the run; details is JSON text or NULL. */
+/* A final KPI of the run; details is JSON text or NULL. Committed with
+** the transaction it joins (by the next step, the run's end or close). */
 int dt_trace_output_kpi_final(dt_trace_output *trace, const char *name, double value,
                               const char *details, dt_error *err);
 /* Commit what is pending and close; a run that never reached end keeps
@@ -199,7 +201,8 @@ typedef struct dt_resume_options {
 } dt_resume_options;
 
 /* Continue a killed run (0: the trace's last run) from its last snapshot:
-** the rows after that snapshot are deleted, the rest kept, and the run loop
+** the rows after that snapshot (and the final KPIs the run loop measures
+** after it) are deleted, the rest kept, and the run loop
 ** (dt_run_world, KPIs included) goes on to the scene's end, appending.
 ** *resumed_from gets the snapshot's step. A completed run is refused. */
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,

@@ -41,18 +41,28 @@ static int time_step_event(dt_output *out, const dt_world *world, dt_error *err)
     return out->event(out->self, world, "time_step_warning", message, err);
 }
 
-/* Each KPI group of `what` on its own, named "<kpi>.<when>": a measurement
-** that cannot be made (a heap too small in a shortened run) is an event of
-** the run, not its failure, and does not hide the groups that can be
-** measured. */
-static int drawdown_kpis(dt_world *world, unsigned what, const char *when, dt_output *out, dt_error *err)
+/* The draw-down's final KPIs are measured at two moments, each KPI named
+** "<kpi>.<when>": the settled state just before the slides open, and the
+** last step. */
+typedef struct kpi_stage {
+    const char *when;
+    unsigned what;
+} kpi_stage;
+
+static const kpi_stage before_opening = {"before_opening", DT_KPI_MASS_LOWER | DT_KPI_BULK};
+static const kpi_stage at_end = {"end", DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM};
+
+/* Each KPI group of the stage on its own: a measurement that cannot be made
+** (a heap too small in a shortened run) is an event of the run, not its
+** failure, and does not hide the groups that can be measured. */
+static int drawdown_kpis(dt_world *world, const kpi_stage *stage, dt_output *out, dt_error *err)
 {
     if (!world->scene->drawdown.present) return 0;
     const unsigned groups[] = {DT_KPI_MASS_LOWER, DT_KPI_BULK, DT_KPI_REPOSE_TOP, DT_KPI_REPOSE_BOTTOM};
     for (int g = 0; g < 4; g++) {
-        if (!(what & groups[g])) continue;
+        if (!(stage->what & groups[g])) continue;
         dt_error why = {0};
-        if (dt_drawdown_report(world, groups[g], when, out, &why) == 0) continue;
+        if (dt_drawdown_report(world, groups[g], stage->when, out, &why) == 0) continue;
         if (why.code != DT_ERR_INPUT) {
             if (err) *err = why;
             return -1;
@@ -60,6 +70,17 @@ static int drawdown_kpis(dt_world *world, unsigned what, const char *when, dt_ou
         if (out->event && out->event(out->self, world, "kpi_not_measured", why.message, err)) return -1;
     }
     return 0;
+}
+
+int dt_run_final_kpis_ahead(const dt_world *world, const char *when[DT_RUN_FINAL_STAGES])
+{
+    if (!world->scene->drawdown.present) return 0;
+    int count = 0;
+    /* measured after the step that reaches the settled step, so only when
+    ** the world is still before it */
+    if (dt_drawdown_settled_step(world) > world->step) when[count++] = before_opening.when;
+    when[count++] = at_end.when;
+    return count;
 }
 
 int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
@@ -87,16 +108,14 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
         if (dt_run_validity_after_step(&validity, world, out, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
         if (sample(out, &probes, world, err)) { rc = -1; break; }
-        if (world->step == settled &&
-            drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_BULK, "before_opening", out, err)) {
+        if (world->step == settled && drawdown_kpis(world, &before_opening, out, err)) {
             rc = -1;
             break;
         }
         dt_progress_update(&progress, world->step);
     }
     dt_progress_finish(&progress);
-    if (rc == 0 && drawdown_kpis(world, DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | DT_KPI_REPOSE_BOTTOM, "end", out, err))
-        rc = -1;
+    if (rc == 0 && drawdown_kpis(world, &at_end, out, err)) rc = -1;
     if (rc) dt_run_validity_failed(&validity, world, out, err);
     dt_run_validity_free(&validity);
     char status[1200];

@@ -197,7 +197,11 @@ int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
     /* The reader goes before the writer opens the file. */
     dt_trace_close(trace);
     dt_trace_output *writer = NULL;
-    if (rc == 0 && !(writer = dt_trace_output_reopen(path, run, r.snapshot_step, err))) rc = -1;
+    const char *remeasured[DT_RUN_FINAL_STAGES];
+    int remeasured_count = rc == 0 ? dt_run_final_kpis_ahead(r.world, remeasured) : 0;
+    if (rc == 0 && !(writer = dt_trace_output_reopen(path, run, r.snapshot_step, remeasured,
+                                                     remeasured_count, err)))
+        rc = -1;
     if (rc == 0) {
         if (resumed_from) *resumed_from = r.snapshot_step;
         dt_output out = dt_trace_output_make(writer);

@@ -46,10 +46,13 @@ void dt_rebuilt_free(dt_rebuilt *r);
 
 /* Open the trace at `path` to continue run `run` from its snapshot at
 ** `snapshot_step`: rows after that step are deleted (and step 0's events
-** when resuming from step 0, whose callbacks the run loop repeats), the
-** run's status goes back to "running", and the writer's options are the
-** run's recorded ones. begin() is then a no-op. */
+** when resuming from step 0, whose callbacks the run loop repeats), so are
+** the statistics and the final KPIs named "<kpi>.<when>" for each `when`
+** in `remeasured` (dt_run_final_kpis_ahead: those the run loop measures
+** again); the run's status goes back to "running", and the writer's
+** options are the run's recorded ones. begin() is then a no-op. */
 dt_trace_output *dt_trace_output_reopen(const char *path, int64_t run, uint64_t snapshot_step,
+                                        const char *const *remeasured, int remeasured_count,
                                         dt_error *err);
 
 #endif

@@ -2,11 +2,16 @@
 ** The dt_output that writes a trace (writer half of demtrace/trace.h).
 **
 ** Transactions: rows accumulate in one open transaction, committed every
-** commit_every steps or commit_seconds of wall time, and right after every
-** snapshot, so that the last snapshot and every hash before it are durable
-** (a killed run resumes from there). Steps, snapshots and KPI samples are
-** keyed by (run, step) and written with INSERT OR REPLACE, so a resumed run
-** that records its restored step again writes the same row.
+** commit_every steps or commit_seconds of wall time, and when the step after
+** a snapshot begins. A snapshot's step has more rows than its hash and
+** snapshot: the run loop samples its KPIs, and may measure final KPIs,
+** after the step callback. Committing only once the next step arrives puts
+** them in the snapshot's transaction, so that a durable snapshot has every
+** row of its step and of the steps before it (a killed run resumes from
+** there and never records its snapshot's step again). Steps, snapshots and
+** KPI samples are keyed by (run, step) and written with INSERT OR REPLACE,
+** so a resumed run that records its restored step again writes the same
+** row.
 **
 ** After the first SQLite failure the writer stops writing (the error is
 ** returned to the run loop, which ends the run); the transaction in flight is
@@ -46,6 +51,7 @@ struct dt_trace_output {
     uint64_t snapshot_every;     /* steps, from the options at begin */
     uint64_t last_hash, last_snapshot;
     bool have_hash, have_snapshot;
+    bool snapshot_uncommitted;   /* the last snapshot's transaction is open */
     bool failed;                 /* an SQLite write failed: stop writing */
     uint32_t steps_in_transaction;
     struct timespec transaction_started;
@@ -225,7 +231,7 @@ static int write_snapshot(dt_trace_output *t, const dt_world *world, dt_error *e
                        dt_world_time(world), (int64_t)DT_SNAPSHOT_VERSION,
                        (int64_t)t->snapshot.raw.size, (const void *)t->snapshot.packed.data,
                        t->snapshot.packed.size);
-    if (rc || commit(t, err)) return -1;
+    if (rc) return -1;
     t->last_snapshot = world->step;
     t->have_snapshot = true;
     t->snapshot_bytes += t->snapshot.packed.size;
@@ -237,9 +243,17 @@ static int step(void *self, const dt_world *world, dt_error *err)
     dt_trace_output *t = self;
     if (t->failed) return dt_fail(err, DT_ERR_IO, "%s: the trace stopped after a write error",
                                   t->store.path);
+    if (t->snapshot_uncommitted) {
+        if (commit(t, err)) return -1;
+        t->snapshot_uncommitted = false;
+    }
     uint64_t n = world->step;
     if (t->options.hashes && n % t->options.hash_stride == 0 && write_hash(t, world, err)) return -1;
-    if (t->options.snapshots && n % t->snapshot_every == 0) return write_snapshot(t, world, err);
+    if (t->options.snapshots && n % t->snapshot_every == 0) {
+        if (write_snapshot(t, world, err)) return -1;
+        t->snapshot_uncommitted = true;
+        return 0;
+    }
     if (++t->steps_in_transaction >= t->options.commit_every ||
         seconds_since(&t->transaction_started) >= t->options.commit_seconds)
         return commit(t, err);
@@ -308,10 +322,11 @@ int dt_trace_output_kpi_final(dt_trace_output *t, const char *name, double value
         dt_store_run(&t->store, "INSERT OR REPLACE INTO kpi_final VALUES (?1, ?2, ?3, ?4)",
                      "recording a final KPI", err, "itdt", t->run, name, value, details))
         return stop_writing(t);
-    return commit(t, err);
+    return 0;
 }
 
 dt_trace_output *dt_trace_output_reopen(const char *path, int64_t run, uint64_t snapshot_step,
+                                        const char *const *remeasured, int remeasured_count,
                                         dt_error *err)
 {
     dt_trace_output *t = new_output(NULL, err);
@@ -339,13 +354,19 @@ dt_trace_output *dt_trace_output_reopen(const char *path, int64_t run, uint64_t 
         {"DELETE FROM kpi_series WHERE run = ?1 AND step > ?2", "iu"},
         {"DELETE FROM events WHERE run = ?1 AND (step > ?2 OR ?2 = 0)", "iu"},
         {"DELETE FROM stats WHERE run = ?1", "i"},
-        {"DELETE FROM kpi_final WHERE run = ?1", "i"},
         {"UPDATE runs SET status = 'running', ended_utc = NULL, resumed = resumed + 1 WHERE id = ?1", "i"},
     };
+    const char *doing = "truncating the run after its last snapshot";
     int rc = ensure_transaction(t, err);
     for (size_t k = 0; rc == 0 && k < sizeof truncate / sizeof truncate[0]; k++)
-        rc = dt_store_run(&t->store, truncate[k].sql, "truncating the run after its last snapshot",
-                          err, truncate[k].types, t->run, snapshot_step);
+        rc = dt_store_run(&t->store, truncate[k].sql, doing, err, truncate[k].types, t->run,
+                          snapshot_step);
+    /* kpi_final has no step: the names tell which the run loop measures
+    ** again ("<kpi>.<when>") */
+    for (int k = 0; rc == 0 && k < remeasured_count; k++)
+        rc = dt_store_run(&t->store, "DELETE FROM kpi_final WHERE run = ?1 AND "
+                          "substr(name, -length(?2) - 1) = '.' || ?2", doing, err, "it", t->run,
+                          remeasured[k]);
     if (rc == 0) rc = commit(t, err);
     if (rc) {
         stop_writing(t);
@@ -369,7 +390,10 @@ static int snapshot(void *self, const dt_world *world, dt_error *err)
     if (t->failed) return dt_fail(err, DT_ERR_IO, "%s: the trace stopped after a write error",
                                   t->store.path);
     if (t->have_snapshot && t->last_snapshot == world->step) return 0;
-    return write_snapshot(t, world, err);
+    /* a stopped run's last good state, whose step's rows were written long
+    ** ago: durable at once */
+    if (write_snapshot(t, world, err)) return -1;
+    return commit(t, err);
 }
 
 dt_output dt_trace_output_make(dt_trace_output *trace)

@@ -3,11 +3,14 @@
 ** with SIGKILL at pseudo-random moments (one before it can have written a
 ** snapshot). Each time the trace must open and pass its integrity check;
 ** when it holds a snapshot, resuming it must end with every hash of the
-** uninterrupted run.
+** uninterrupted run. A draw-down is also killed at chosen steps, right
+** after the trace has seen the step and before the step's KPIs: resumed,
+** it must end with every KPI row of the uninterrupted run.
 */
 #include "test_trace_util.h"
 
 #include <signal.h>
+#include <sqlite3.h>
 #include <stdbool.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -162,4 +165,120 @@ static void killed_runs_resume_to_the_same_hashes(void)
     dt_scene_free(&bed);
 }
 
-DT_TESTS(DT_TEST(killed_runs_resume_to_the_same_hashes))
+/* A 60-pellet draw-down of 300 steps, settled (the before_opening KPIs) at
+** step 150, KPIs sampled every 10 steps. */
+static void small_drawdown(dt_scene *scene)
+{
+    char path[1024];
+    const char *source = getenv("DEMTRACE_SOURCE");
+    snprintf(path, sizeof path, "%s/scenes/D-drawdown-reduced.json", source ? source : ".");
+    const dt_override set[] = {{"particles.generate.count", "60"}, {"duration", "0.006"},
+                               {"drawdown.t_open", "0.003"}, {"output.kpi_every", "10"}};
+    dt_error err;
+    dt_scene_init(scene);
+    CHECK_MSG(dt_scene_load(path, set, 4, NULL, scene, &err) == 0, "%s", err.message);
+}
+
+typedef struct killer {
+    uint64_t step;
+} killer;
+
+/* After the trace output in the fan: the trace has seen the step, the run
+** loop has not yet sampled its KPIs. */
+static int kill_at(void *self, const dt_world *world, dt_error *err)
+{
+    (void)err;
+    if (world->step == ((killer *)self)->step) kill(getpid(), SIGKILL);
+    return 0;
+}
+
+static bool record_and_kill_at(const char *path, const dt_scene *scene, const dt_trace_options *o,
+                               uint64_t step)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        dt_error err;
+        dt_trace_output *t = dt_trace_output_open(path, o, true, &err);
+        if (!t) _exit(1);
+        killer k = {step};
+        dt_output trace_out = dt_trace_output_make(t), kill_out = {.self = &k, .step = kill_at};
+        dt_output_fan fan = {.outputs = {&trace_out, &kill_out}, .count = 2};
+        dt_output out = dt_output_fan_make(&fan);
+        _exit(run_into(scene, NULL, &out, 0, &err) == 0 ? 0 : 1);
+    }
+    int status;
+    waitpid(pid, &status, 0);
+    return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+
+/* One number from `sql` over trace `a` with trace `b` attached as "b"; -1
+** (the reason printed) when SQLite fails. */
+static long count_of(const char *a, const char *b, const char *sql)
+{
+    sqlite3 *db;
+    sqlite3_stmt *st = NULL;
+    char attach[1200];
+    snprintf(attach, sizeof attach, "ATTACH DATABASE '%s' AS b", b);
+    long n = -1;
+    if (sqlite3_open_v2(a, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+        sqlite3_exec(db, attach, NULL, NULL, NULL) == SQLITE_OK &&
+        sqlite3_prepare_v2(db, sql, -1, &st, NULL) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+        n = (long)sqlite3_column_int64(st, 0);
+    else
+        printf("  %s: %s\n", sql, sqlite3_errmsg(db));
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return n;
+}
+
+/* Rows of `table` (its `columns`) in one trace and not in the other, both
+** ways. */
+static long rows_differing(const char *a, const char *b, const char *table, const char *columns)
+{
+    char sql[2048];
+    snprintf(sql, sizeof sql,
+             "SELECT (SELECT count(*) FROM (SELECT %s FROM main.%s EXCEPT SELECT %s FROM b.%s))"
+             " + (SELECT count(*) FROM (SELECT %s FROM b.%s EXCEPT SELECT %s FROM main.%s))",
+             columns, table, columns, table, columns, table, columns, table);
+    return count_of(a, b, sql);
+}
+
+static void killed_drawdowns_resume_to_the_same_kpis(void)
+{
+    dt_scene scene;
+    small_drawdown(&scene);
+    char whole[1024], path[1024];
+    tmp_path(whole, sizeof whole, "drawdown-whole.db");
+    dt_trace_options o = dt_default_trace_options();
+    o.snapshot_every = 50;
+    dt_error err;
+    CHECK_MSG(record(whole, &scene, &o, 0, &err) == 0, "%s", err.message);
+    CHECK(count_of(whole, whole, "SELECT count(*) FROM kpi_final WHERE name LIKE '%.before_opening'") == 4);
+    /* 100: a snapshot and a KPI sample; 150: the same, and the settled
+    ** step of the before_opening KPIs; 230: after them, between snapshots */
+    const uint64_t kill_steps[] = {100, 150, 230};
+    for (int k = 0; k < 3; k++) {
+        tmp_path(path, sizeof path, "drawdown-killed.db");
+        CHECK(record_and_kill_at(path, &scene, &o, kill_steps[k]));
+        uint64_t from;
+        dt_resume_options ro = {.quiet = true};
+        CHECK_MSG(dt_trace_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
+        CHECK_MSG(rows_differing(whole, path, "kpi_series", "run, step, time, name, value") == 0,
+                  "killed at step %llu, resumed from %llu: the KPI series differ",
+                  (unsigned long long)kill_steps[k], (unsigned long long)from);
+        CHECK_MSG(rows_differing(whole, path, "kpi_final", "run, name, value, details") == 0,
+                  "killed at step %llu, resumed from %llu: the final KPIs differ",
+                  (unsigned long long)kill_steps[k], (unsigned long long)from);
+        CHECK(rows_differing(whole, path, "steps", "run, step, state_hash") == 0);
+        long series = count_of(path, path, "SELECT count(*) FROM kpi_series");
+        long finals = count_of(path, path, "SELECT count(*) FROM kpi_final");
+        long hashes = count_of(path, path, "SELECT count(*) FROM steps");
+        CHECK(series == 3 * 31 && finals == 5 && hashes == 301);
+        dt_test_report("killed at step %llu, resumed from the snapshot at step %llu: %ld KPI samples, "
+                       "%ld final KPIs and %ld hashes as uninterrupted", (unsigned long long)kill_steps[k],
+                       (unsigned long long)from, series, finals, hashes);
+    }
+    dt_scene_free(&scene);
+}
+
+DT_TESTS(DT_TEST(killed_runs_resume_to_the_same_hashes), DT_TEST(killed_drawdowns_resume_to_the_same_kpis))
