@@ -204,7 +204,8 @@ typedef struct dt_resume_options {
 ** the rows after that snapshot (and the final KPIs the run loop measures
 ** after it) are deleted, the rest kept, and the run loop
 ** (dt_run_world, KPIs included) goes on to the scene's end, appending.
-** *resumed_from gets the snapshot's step. A completed run is refused. */
+** *resumed_from gets the snapshot's step. A completed run is refused, and
+** so is a rebuilt state whose hash is not the one recorded at its step. */
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
                     uint64_t *resumed_from, dt_error *err);
 

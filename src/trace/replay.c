@@ -176,6 +176,34 @@ int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay
     return dt_trace_replay_ex(path, run, &o, out, err);
 }
 
+/* The rebuilt state must be the run's own at its step: a snapshot copied
+** from another run, or a scene edited since, would otherwise be continued
+** and recorded as this run. Checked against the recorded hash of the step
+** (none is recorded at a step off the hash stride; then nothing can be
+** said before stepping, which is replay's job). */
+static int check_rebuilt(dt_trace *trace, const rebuilt *r, dt_error *err)
+{
+    dt_step_hash *recorded;
+    size_t count;
+    if (dt_trace_read_hashes(trace, r->info.id, r->snapshot_step, r->snapshot_step, &recorded, &count, err))
+        return -1;
+    int rc = 0;
+    dt_state_hash h;
+    dt_world_keep_contact_records(r->world, r->info.hash_stride);
+    if (count == 1 && dt_state_hash_compute(r->world, &h))
+        rc = dt_fail(err, DT_ERR_INTERNAL, "resume: out of memory");
+    else if (count == 1 && h.state != recorded[0].state)
+        rc = dt_fail(err, DT_ERR_TRACE, "%s: run %lld: the state %s at step %llu hashes to %016llx, "
+                     "the trace recorded %016llx at that step: the snapshot or the scene is not this "
+                     "run's (a snapshot from another run, or the scene text edited); refusing to resume",
+                     trace->store.path, (long long)r->info.id,
+                     r->snapshot_step == 0 ? "built from the scene" : "restored from the snapshot",
+                     (unsigned long long)r->snapshot_step, (unsigned long long)h.state,
+                     (unsigned long long)recorded[0].state);
+    free(recorded);
+    return rc;
+}
+
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
                     uint64_t *resumed_from, dt_error *err)
 {
@@ -194,6 +222,7 @@ int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
         dt_trace_run_info_free(&info);
     }
     if (rc == 0) rc = dt_rebuild(&trace->store, run, UINT64_MAX, o->scene, 0, true, &r, err);
+    if (rc == 0) rc = check_rebuilt(trace, &r, err);
     /* The reader goes before the writer opens the file. */
     dt_trace_close(trace);
     dt_trace_output *writer = NULL;

@@ -257,6 +257,79 @@ static void resumes_a_stopped_run(void)
     dt_scene_free(&scene);
 }
 
+/* The recorded state hash of `step` of the trace's run 1. */
+static uint64_t recorded_hash(const char *path, uint64_t step)
+{
+    dt_error err;
+    dt_trace *t = dt_trace_open(path, &err);
+    dt_step_hash *h = NULL;
+    size_t n = 0;
+    uint64_t state = 0;
+    if (t && dt_trace_read_hashes(t, 1, step, step, &h, &n, &err) == 0 && n == 1) state = h[0].state;
+    free(h);
+    dt_trace_close(t);
+    return state;
+}
+
+static void refuses_to_resume_a_state_that_is_not_the_runs(void)
+{
+    dt_scene scene, moved;
+    scene_b(&scene, DT_INTEGRATOR_VELOCITY_VERLET);
+    scene_b(&moved, DT_INTEGRATOR_VELOCITY_VERLET);
+    scene.duration = moved.duration = 800 * scene.time_step;
+    moved.particles[1].position[0] += 1e-6;
+    char part[1024], other[1024];
+    tmp_path(part, sizeof part, "part.db");
+    tmp_path(other, sizeof other, "other.db");
+    dt_trace_options o = dt_default_trace_options();
+    o.snapshot_every = 100;
+    dt_error err;
+    CHECK(record(part, &scene, &o, 333, &err) == 0);
+    CHECK(record(other, &moved, &o, 333, &err) == 0);
+    mark_running(part);
+
+    /* the snapshot at step 333 swapped for another run's */
+    sqlite3 *db;
+    char sql[2400];
+    snprintf(sql, sizeof sql, "ATTACH DATABASE '%s' AS o; UPDATE snapshots SET (raw_size, data) = "
+             "(SELECT raw_size, data FROM o.snapshots WHERE step = 333) WHERE step = 333", other);
+    CHECK(sqlite3_open(part, &db) == SQLITE_OK);
+    CHECK(sqlite3_exec(db, sql, NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    long size_before, size_after;
+    uint64_t digest = file_digest(part, &size_before);
+    dt_resume_options ro = {.scene = &scene, .quiet = true};
+    uint64_t from;
+    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) < 0 && err.code == DT_ERR_TRACE);
+    char expected[1600];
+    snprintf(expected, sizeof expected, "%s: run 1: the state restored from the snapshot at step 333 "
+             "hashes to %016llx, the trace recorded %016llx at that step: the snapshot or the scene is "
+             "not this run's (a snapshot from another run, or the scene text edited); refusing to resume",
+             part, (unsigned long long)recorded_hash(other, 333), (unsigned long long)recorded_hash(part, 333));
+    CHECK_STR(err.message, expected);
+    CHECK(file_digest(part, &size_after) == digest && size_after == size_before);
+
+    /* from step 0, with a scene whose particle has moved since */
+    CHECK(record(part, &scene, &o, 50, &err) == 0);
+    CHECK(sqlite3_open(part, &db) == SQLITE_OK);
+    CHECK(sqlite3_exec(db, "DELETE FROM snapshots WHERE step > 0", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    mark_running(part);
+    ro.scene = &moved;
+    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) < 0);
+    dt_state_hash built;
+    CHECK(plain_hashes(&moved, 0, &built) == 0);
+    snprintf(expected, sizeof expected, "%s: run 1: the state built from the scene at step 0 hashes to "
+             "%016llx, the trace recorded %016llx at that step: the snapshot or the scene is not this "
+             "run's (a snapshot from another run, or the scene text edited); refusing to resume", part,
+             (unsigned long long)built.state, (unsigned long long)recorded_hash(part, 0));
+    CHECK_STR(err.message, expected);
+    CHECK(built.state != recorded_hash(part, 0));
+    dt_test_report("%s", err.message);
+    dt_scene_free(&scene);
+    dt_scene_free(&moved);
+}
+
 DT_TESTS(DT_TEST(replays_scenes_a_b_c_from_every_snapshot), DT_TEST(replays_a_bed_from_every_snapshot),
          DT_TEST(replays_from_the_recorded_scene_text), DT_TEST(reports_the_first_perturbed_step),
-         DT_TEST(resumes_a_stopped_run))
+         DT_TEST(resumes_a_stopped_run), DT_TEST(refuses_to_resume_a_state_that_is_not_the_runs))
