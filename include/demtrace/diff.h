@@ -2,8 +2,11 @@
 ** demtrace diff: a run against a golden trace (spec: trace.md, "diff" and
 ** "Golden traces"; the golden table: docs/trace-schema.md, "golden").
 **
-** The verdict: a run whose recorded hashes all equal the golden's, at the
-** same steps, passes bit-identical. Otherwise, when the run was made by the
+** The verdict: a run whose recorded hashes equal the golden's at every
+** step both recorded (the hash strides may differ), that ends where the
+** golden ends and has the golden's KPIs, equal, passes bit-identical. A KPI
+** that only one trace has fails, named as missing: it cannot be judged.
+** Otherwise, when the run was made by the
 ** golden's build (version, compiler, build type, flags and CPU), different
 ** bits fail: the physics changed. When the builds differ, the run is judged
 ** by the tolerances the golden states in its `golden` table instead: every
@@ -61,19 +64,21 @@ typedef struct dt_diff_options {
 
 typedef struct dt_diff_result {
     dt_bisect_result bits;       /* A = the run, B = the golden */
-    bool identical;              /* all common hashes equal and the same steps recorded */
+    bool identical;              /* the hashes equal at every step both recorded */
     bool same_build;
     bool judged_by_bits;         /* same build: the verdict is the bits' */
     dt_golden_tolerances tol;
     int kpi_count;
     dt_kpi_diff kpis[DT_DIFF_KPIS];
-    int kpis_failed;
+    int kpis_compared;           /* in both traces */
+    int kpis_failed;             /* compared and beyond tolerance */
+    int missing_from_run, missing_from_golden;  /* KPIs only the other trace has */
     bool fields_valid;
     dt_state_diff fields;        /* at the last common snapshot */
     bool fields_pass;
     bool ends_pass;              /* the run completed at the golden's last step */
     bool pass;
-    char verdict[512];
+    char verdict[768];
 } dt_diff_result;
 
 int dt_diff_run(const char *run_path, const char *golden_path, const dt_diff_options *options,

@@ -123,7 +123,9 @@ static int diff_kpis(dt_rerun *run, dt_rerun *golden, dt_diff_result *out, dt_er
         int rc = k < finals ? diff_final(run, golden, d, err) : diff_series(run, golden, d, err);
         if (rc) return -1;
         judge(d, &out->tol);
-        if (!d->pass) out->kpis_failed++;
+        if (!d->in_run) out->missing_from_run++;
+        else if (!d->in_golden) out->missing_from_golden++;
+        else out->kpis_compared++, out->kpis_failed += !d->pass;
     }
     return 0;
 }
@@ -144,13 +146,66 @@ static int diff_fields(dt_rerun *run, dt_rerun *golden, dt_diff_result *out, dt_
     return 0;
 }
 
+/* The names of up to three KPIs with in_run == in_run and in_golden ==
+** in_golden and pass == pass, "a, b, c and 2 more". */
+static void kpi_names(const dt_diff_result *out, bool in_run, bool in_golden, bool pass, char *text,
+                      size_t size)
+{
+    int listed = 0, more = 0;
+    size_t used = 0;
+    text[0] = '\0';
+    for (int k = 0; k < out->kpi_count; k++) {
+        const dt_kpi_diff *d = &out->kpis[k];
+        if (d->in_run != in_run || d->in_golden != in_golden || d->pass != pass) continue;
+        if (listed == 3) { more++; continue; }
+        used += (size_t)snprintf(text + used, size - used, "%s%s", listed ? ", " : "", d->name);
+        if (used >= size) used = size - 1;
+        listed++;
+    }
+    if (more) snprintf(text + used, size - used, " and %d more", more);
+}
+
+/* "4 KPIs missing from the run (a, b, c and 1 more)", with the same for
+** the golden after a "; "; "" when none is missing. */
+static void missing_clause(const dt_diff_result *out, char *text, size_t size)
+{
+    char names[2][320];
+    kpi_names(out, false, true, false, names[0], sizeof names[0]);
+    kpi_names(out, true, false, false, names[1], sizeof names[1]);
+    const int counts[2] = {out->missing_from_run, out->missing_from_golden};
+    const char *from[2] = {"run", "golden"};
+    size_t used = 0;
+    text[0] = '\0';
+    for (int k = 0; k < 2; k++) {
+        if (!counts[k]) continue;
+        used += (size_t)snprintf(text + used, size - used, "%s%d KPI%s missing from the %s (%s)",
+                                 used ? "; " : "", counts[k], counts[k] == 1 ? "" : "s", from[k], names[k]);
+        if (used >= size) return;
+    }
+}
+
+/* Where the bits were compared: "at the 201 steps both recorded". */
+static void compared_steps(const dt_bisect_result *b, char *text, size_t size)
+{
+    snprintf(text, size, "at the %llu step%s both recorded", (unsigned long long)b->common_steps,
+             b->common_steps == 1 ? "" : "s");
+}
+
 static void verdict(dt_diff_result *out)
 {
     const dt_bisect_result *b = &out->bits;
     out->ends_pass = b->a.last_step == b->b.last_step && strcmp(b->a.status, "completed") == 0;
-    if (out->identical && out->ends_pass) {
+    char steps[96], missing[700];
+    compared_steps(b, steps, sizeof steps);
+    missing_clause(out, missing, sizeof missing);
+    bool kpis_equal = !missing[0] && out->kpis_failed == 0;
+    if (out->identical && out->ends_pass && kpis_equal) {
         out->pass = true;
-        snprintf(out->verdict, sizeof out->verdict, "PASS: bit-identical to the golden%s",
+        char strides[160] = "";
+        if (!b->same_steps)
+            snprintf(strides, sizeof strides, " %s (hash strides %u and %u)", steps, b->a.hash_stride,
+                     b->b.hash_stride);
+        snprintf(out->verdict, sizeof out->verdict, "PASS: bit-identical to the golden%s%s", strides,
                  out->same_build ? "" : " (even though the builds differ)");
         return;
     }
@@ -160,11 +215,28 @@ static void verdict(dt_diff_result *out)
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the run ended at step %llu (%s), the "
                      "golden at step %llu", (unsigned long long)b->a.last_step, b->a.status,
                      (unsigned long long)b->b.last_step);
-        else
+        else if (!out->identical)
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits differ on the golden's own build "
                      "(first at step %llu): the physics changed; if that is intended, regenerate the "
                      "golden traces (scripts/regenerate-golden.sh) and say why in the commit",
                      (unsigned long long)b->first_step);
+        else if (missing[0])
+            snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits are identical %s, but %s: a KPI "
+                     "that one trace lacks cannot be judged", steps, missing);
+        else {
+            char names[320];
+            kpi_names(out, true, true, false, names, sizeof names);
+            snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits are identical %s, but %d KPI%s "
+                     "differ%s from the golden's (%s): the KPI measurement changed", steps,
+                     out->kpis_failed, out->kpis_failed == 1 ? "" : "s", out->kpis_failed == 1 ? "s" : "",
+                     names);
+        }
+        return;
+    }
+    if (missing[0]) {
+        out->pass = false;
+        snprintf(out->verdict, sizeof out->verdict, "FAIL: the builds differ and %s: a KPI that one trace "
+                 "lacks cannot be judged by tolerances", missing);
         return;
     }
     if (!out->tol.present || isnan(out->tol.kpi_rel) || isnan(out->tol.position_abs)) {
@@ -198,7 +270,9 @@ int dt_diff_run(const char *run_path, const char *golden_path, const dt_diff_opt
     if (rc == 0) rc = dt_golden_read(tg, &out->tol, err);
     if (rc == 0) rc = dt_bisect_runs(&run, &golden, &out->bits, err);
     if (rc == 0) {
-        out->identical = !out->bits.differ && out->bits.same_steps;
+        /* only the steps both recorded can be compared: a run hashed at
+        ** another stride can still be bit-identical */
+        out->identical = !out->bits.differ;
         out->same_build = out->bits.same_build;
         out->judged_by_bits = out->same_build;
         rc = diff_kpis(&run, &golden, out, err);

@@ -26,8 +26,8 @@ static void print_kpi(FILE *to, const dt_kpi_diff *d)
 {
     const char *mark = d->pass ? "ok" : "BEYOND";
     if (!d->in_run || !d->in_golden) {
-        fprintf(to, "  %-42s %-6s only in the %s  BEYOND\n", d->name, d->final ? "final" : "series",
-                d->in_run ? "run" : "golden");
+        fprintf(to, "  %-42s %-6s only in the %s  MISSING from the %s\n", d->name,
+                d->final ? "final" : "series", d->in_run ? "run" : "golden", d->in_run ? "golden" : "run");
         return;
     }
     char tol[32];
@@ -48,7 +48,10 @@ void dt_diff_print(FILE *to, const dt_diff_result *r)
     if (!r->same_build)
         fputs("BUILDS DIFFER: the golden's bits are not expected here; judged by its tolerances\n", to);
     print_tolerances(to, &r->tol);
-    fprintf(to, "KPIs: %d compared, %d beyond tolerance\n", r->kpi_count, r->kpis_failed);
+    fprintf(to, "KPIs: %d compared, %d beyond tolerance", r->kpis_compared, r->kpis_failed);
+    if (r->missing_from_run) fprintf(to, ", %d missing from the run", r->missing_from_run);
+    if (r->missing_from_golden) fprintf(to, ", %d missing from the golden", r->missing_from_golden);
+    fputc('\n', to);
     for (int k = 0; k < r->kpi_count; k++) print_kpi(to, &r->kpis[k]);
     if (r->fields_valid) {
         fprintf(to, "fields at step %" PRIu64 " (the last common snapshot, recorded states):\n",

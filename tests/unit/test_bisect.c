@@ -14,6 +14,7 @@
 #include "demtrace/diff.h"
 #include "demtrace/perturb.h"
 
+#include <sqlite3.h>
 #include <stdint.h>
 
 #define SNAPSHOT_EVERY 600
@@ -183,6 +184,60 @@ static void diff_verdicts(void)
     dt_test_report("one bit at step 617: %s", r.verdict);
 }
 
+/* The report diff prints, in a malloc'd string. */
+static char *diff_report(const dt_diff_result *r)
+{
+    char *text = NULL;
+    size_t size = 0;
+    FILE *f = open_memstream(&text, &size);
+    dt_diff_print(f, r);
+    fclose(f);
+    return text;
+}
+
+/* A report with the same bits says IDENTICAL and must not conclude
+** otherwise; a KPI a trace lacks is a failure, named as missing. */
+static void diff_verdicts_agree_with_the_report(void)
+{
+    char base[1024], path[1024];
+    CHECK(record_b(base, sizeof base, "golden.db", 1, NULL) == 0);
+    CHECK(record_b(path, sizeof path, "strided.db", 10, NULL) == 0);
+    static dt_diff_result r;
+    dt_error err;
+    CHECK_MSG(dt_diff_run(path, base, NULL, &r, &err) == 0, "%s", err.message);
+    char *report = diff_report(&r);
+    CHECK(strstr(report, "\nIDENTICAL: every common recorded step has the same state hash (only the steps "
+                         "both recorded were compared)\n"));
+    CHECK_STR(r.verdict, "PASS: bit-identical to the golden at the 201 steps both recorded (hash strides "
+                         "10 and 1)");
+    CHECK(r.pass && r.identical && !r.bits.same_steps);
+    free(report);
+
+    /* the same bits, two KPI series and one final KPI fewer */
+    CHECK(record_b(path, sizeof path, "fewer.db", 1, NULL) == 0);
+    sqlite3 *db;
+    CHECK(sqlite3_open(path, &db) == SQLITE_OK);
+    CHECK(sqlite3_exec(db, "DELETE FROM kpi_series WHERE name IN ('contact.overlap_ratio', "
+                       "'particle[0].vx')", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    CHECK(sqlite3_open(base, &db) == SQLITE_OK);
+    CHECK(sqlite3_exec(db, "INSERT INTO kpi_final VALUES (1, 'contact.duration', 0.5, NULL)", NULL, NULL,
+                       NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    CHECK_MSG(dt_diff_run(path, base, NULL, &r, &err) == 0, "%s", err.message);
+    report = diff_report(&r);
+    CHECK(r.identical && !r.pass && r.missing_from_run == 3 && r.missing_from_golden == 0);
+    CHECK_MSG(strstr(report, "\nKPIs: 4 compared, 0 beyond tolerance, 3 missing from the run\n"), "%s", report);
+    CHECK(strstr(report, "\n  contact.overlap_ratio                      series only in the golden  MISSING "
+                         "from the run\n"));
+    CHECK_STR(r.verdict, "FAIL: the bits are identical at the 2001 steps both recorded, but 3 KPIs missing "
+                         "from the run (contact.duration, contact.overlap_ratio, particle[0].vx): a KPI "
+                         "that one trace lacks cannot be judged");
+    dt_test_report("%s", r.verdict);
+    free(report);
+}
+
 DT_TESTS(DT_TEST(ulp_distance), DT_TEST(perturbation_specs_and_messages),
          DT_TEST(names_the_perturbed_step_particle_and_field),
-         DT_TEST(replay_of_a_perturbed_run_reports_its_step), DT_TEST(diff_verdicts))
+         DT_TEST(replay_of_a_perturbed_run_reports_its_step), DT_TEST(diff_verdicts),
+         DT_TEST(diff_verdicts_agree_with_the_report))
