@@ -209,8 +209,14 @@ int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
 {
     dt_resume_options defaults = {0};
     if (!o) o = &defaults;
+    /* before reading: what is resumed must not change until it is written */
+    dt_writer_lock lock;
+    if (dt_writer_lock_take(&lock, path, err)) return -1;
     dt_trace *trace = dt_trace_open(path, err);
-    if (!trace) return -1;
+    if (!trace) {
+        dt_writer_lock_release(&lock);
+        return -1;
+    }
     rebuilt r = {0};
     dt_trace_run_info info;
     int rc = dt_store_read_run(&trace->store, run, &info, err);
@@ -228,9 +234,10 @@ int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *o,
     dt_trace_output *writer = NULL;
     const char *remeasured[DT_RUN_FINAL_STAGES];
     int remeasured_count = rc == 0 ? dt_run_final_kpis_ahead(r.world, remeasured) : 0;
-    if (rc == 0 && !(writer = dt_trace_output_reopen(path, run, r.snapshot_step, remeasured,
+    if (rc == 0 && !(writer = dt_trace_output_reopen(path, &lock, run, r.snapshot_step, remeasured,
                                                      remeasured_count, err)))
         rc = -1;
+    dt_writer_lock_release(&lock);  /* when no writer took it over */
     if (rc == 0) {
         if (resumed_from) *resumed_from = r.snapshot_step;
         dt_output out = dt_trace_output_make(writer);

@@ -6,6 +6,7 @@
 #define DT_TRACE_INTERNAL_H
 
 #include "demtrace/trace.h"
+#include "trace/lock.h"
 #include "trace/store.h"
 
 struct dt_trace {
@@ -50,9 +51,11 @@ void dt_rebuilt_free(dt_rebuilt *r);
 ** the statistics and the final KPIs named "<kpi>.<when>" for each `when`
 ** in `remeasured` (dt_run_final_kpis_ahead: those the run loop measures
 ** again); the run's status goes back to "running", and the writer's
-** options are the run's recorded ones. begin() is then a no-op. */
-dt_trace_output *dt_trace_output_reopen(const char *path, int64_t run, uint64_t snapshot_step,
-                                        const char *const *remeasured, int remeasured_count,
-                                        dt_error *err);
+** options are the run's recorded ones. begin() is then a no-op. The writer
+** takes over `lock`, the trace's lock the caller took before reading what
+** it resumes (released with the writer, or here on failure). */
+dt_trace_output *dt_trace_output_reopen(const char *path, dt_writer_lock *lock, int64_t run,
+                                        uint64_t snapshot_step, const char *const *remeasured,
+                                        int remeasured_count, dt_error *err);
 
 #endif

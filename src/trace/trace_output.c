@@ -13,6 +13,10 @@
 ** so a resumed run that records its restored step again writes the same
 ** row.
 **
+** A writer holds the trace's lock (trace/lock.h) from before it opens the
+** file until after it has closed it, so a second writer is refused before
+** it can change anything.
+**
 ** After the first SQLite failure the writer stops writing (the error is
 ** returned to the run loop, which ends the run); the transaction in flight is
 ** rolled back, so the file keeps its last committed state.
@@ -23,6 +27,7 @@
 #include "integrators/integrator.h"
 #include "trace/canonical.h"
 #include "trace/identity.h"
+#include "trace/lock.h"
 #include "trace/snapshot.h"
 
 #include <math.h>
@@ -44,6 +49,7 @@ static const char *const statement_sql[ST_COUNT] = {
 };
 
 struct dt_trace_output {
+    dt_writer_lock lock;
     dt_store store;
     dt_trace_options options;
     sqlite3_stmt *st[ST_COUNT];
@@ -97,16 +103,28 @@ static dt_trace_output *new_output(const dt_trace_options *options, dt_error *er
     if (t->options.snapshot_every < 1) t->options.snapshot_every = 1;
     if (t->options.commit_every < 1) t->options.commit_every = 1;
     t->snapshot_every = t->options.snapshot_every;  /* begin may refine it */
+    t->lock.fd = -1;
+    return t;
+}
+
+/* A writer of the trace at `path` holding its lock. */
+static dt_trace_output *locked_output(const char *path, const dt_trace_options *options, dt_error *err)
+{
+    dt_trace_output *t = new_output(options, err);
+    if (t && dt_writer_lock_take(&t->lock, path, err)) {
+        free(t);
+        return NULL;
+    }
     return t;
 }
 
 dt_trace_output *dt_trace_output_open(const char *path, const dt_trace_options *options,
                                       bool overwrite, dt_error *err)
 {
-    dt_trace_output *t = new_output(options, err);
+    dt_trace_output *t = locked_output(path, options, err);
     if (!t) return NULL;
     if (dt_store_create(&t->store, path, overwrite, err)) {
-        free(t);
+        dt_trace_output_close(t);
         return NULL;
     }
     return prepared(t, err);
@@ -115,10 +133,10 @@ dt_trace_output *dt_trace_output_open(const char *path, const dt_trace_options *
 dt_trace_output *dt_trace_output_open_study(const char *path, const dt_trace_options *options,
                                             dt_error *err)
 {
-    dt_trace_output *t = new_output(options, err);
+    dt_trace_output *t = locked_output(path, options, err);
     if (!t) return NULL;
     if (dt_store_open(&t->store, path, true, err)) {
-        free(t);
+        dt_trace_output_close(t);
         return NULL;
     }
     return prepared(t, err);
@@ -325,14 +343,19 @@ int dt_trace_output_kpi_final(dt_trace_output *t, const char *name, double value
     return 0;
 }
 
-dt_trace_output *dt_trace_output_reopen(const char *path, int64_t run, uint64_t snapshot_step,
-                                        const char *const *remeasured, int remeasured_count,
-                                        dt_error *err)
+dt_trace_output *dt_trace_output_reopen(const char *path, dt_writer_lock *lock, int64_t run,
+                                        uint64_t snapshot_step, const char *const *remeasured,
+                                        int remeasured_count, dt_error *err)
 {
     dt_trace_output *t = new_output(NULL, err);
-    if (!t) return NULL;
+    if (!t) {
+        dt_writer_lock_release(lock);
+        return NULL;
+    }
+    t->lock = *lock;
+    lock->fd = -1;
     if (dt_store_open(&t->store, path, true, err)) {
-        free(t);
+        dt_trace_output_close(t);
         return NULL;
     }
     dt_trace_run_info info;
@@ -417,6 +440,7 @@ void dt_trace_output_close(dt_trace_output *t)
     if (t->store.db && !t->failed)
         sqlite3_exec(t->store.db, "PRAGMA journal_mode=DELETE", NULL, NULL, NULL);
     dt_store_close(&t->store);
+    dt_writer_lock_release(&t->lock);
     dt_snapshot_buffers_free(&t->snapshot);
     free(t);
 }

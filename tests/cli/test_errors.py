@@ -1,9 +1,12 @@
 """Bad input on the command line and in scene files: a one-line error
 naming the file, the JSON path (and line:column where the JSON parser has
 it) and what was expected; exit status 2. Messages are asserted exactly."""
+import fcntl
+import hashlib
 import json
 import os
 import shutil
+import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -78,6 +81,33 @@ def test_bad_cli_arguments(tmp):
     expect(tmp, ["run", "missing.json"], "missing.json: cannot open: No such file or directory")
     expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info export report kpi audit tradeoff bisect diff positions '
            'convert deck import (demtrace --help lists them)')
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def test_a_second_writer_is_refused(tmp):
+    name = copy_scene(tmp)
+    run("run", name, "--steps", "50", "--trace", "t.db", "--quiet", cwd=tmp)
+    with sqlite3.connect(os.path.join(tmp, "t.db")) as db:  # as if killed: resumable
+        db.execute("UPDATE runs SET status = 'running', ended_utc = NULL")
+    db.close()
+    before = digest(os.path.join(tmp, "t.db"))
+    refusal = "t.db: another demtrace process is writing this trace (it holds t.db.lock); refusing to write it as well"
+    # the lock a writer holds, taken the way demtrace takes it
+    with open(os.path.join(tmp, "t.db.lock"), "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        expect(tmp, ["resume", "t.db", "--quiet"], refusal)
+        expect(tmp, ["run", name, "--steps", "10", "--trace", "t.db", "--force", "--quiet"], refusal)
+        expect(tmp, ["audit", name, "--steps", "10", "--threads", "1", "--modes", "det", "--trace", "t.db",
+                     "--force"], refusal)
+        assert digest(os.path.join(tmp, "t.db")) == before, "a refused writer changed the trace"
+    # released: the same resume goes through, and its writer removes the lock file
+    code, out, err = run("resume", "t.db", "--quiet", cwd=tmp)
+    assert out.strip() == "t.db: resumed from the snapshot at step 50 and completed", out
+    assert not os.path.exists(os.path.join(tmp, "t.db.lock"))
 
 
 def test_help_has_an_example(tmp):

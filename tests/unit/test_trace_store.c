@@ -521,15 +521,16 @@ static void full_disk_and_read_only_file_system(void)
     /* a study on a 256 KiB tmpfs: a small first run, then a bed that does not fit */
     dt_test_report("full 256 KiB tmpfs: %s", message);
     CHECK(status == 1);
-    char expected[1300];
+    char expected[2600];
     snprintf(expected, sizeof expected, "%s: committing: database or disk is full", path);
     CHECK_STR(message, expected);
 
     status = in_child(path, mount_readonly_tmpfs, read_then_write, message, sizeof message);
     dt_test_report("read-only tmpfs: %s", message);
     CHECK_MSG(status == 3, "status %d: %s", status, message);  /* read fine, refused to write */
-    snprintf(expected, sizeof expected, "%s: switching to WAL mode: attempt to write a readonly "
-             "database", path);
+    /* refused at the writer's lock, before SQLite is asked to write */
+    snprintf(expected, sizeof expected, "%s: cannot create the writer's lock %s.lock: Read-only file "
+             "system", path, path);
     CHECK_STR(message, expected);
 }
 
