@@ -65,13 +65,16 @@ typedef struct dt_perturb_output {
     dt_perturbation p;
     dt_error parse_error;   /* a bad spec surfaces from begin(), before any step */
     bool bad_spec;
+    const char *what;       /* the option in messages, "demtrace run: --perturb" */
 } dt_perturb_output;
 
 /* With spec NULL, *out is left alone. Otherwise *out becomes a wrapper of
 ** the old *out (copied into po, which must outlive the run). A bad spec or
 ** a particle outside the world fails the run at begin() with a message
-** naming --perturb, so the caller needs no error path of its own. */
-void dt_perturb_wrap(dt_perturb_output *po, const char *spec, dt_world *world, dt_output *out);
+** starting with `what` (the command and its option, a string that outlives
+** the run), so the caller needs no error path of its own. */
+void dt_perturb_wrap(dt_perturb_output *po, const char *what, const char *spec, dt_world *world,
+                     dt_output *out);
 
 /* The perturbations recorded in run `run` of a trace, by step (malloc'd). */
 int dt_trace_read_perturbations(dt_trace *trace, int64_t run, dt_perturbation **out,

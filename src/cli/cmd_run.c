@@ -131,7 +131,7 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     if (rc == 0) {
         dt_output out = dt_output_fan_make(&fan);
         dt_perturb_output perturb;
-        dt_perturb_wrap(&perturb, args->perturb, world, &out);
+        dt_perturb_wrap(&perturb, "demtrace run: --perturb", args->perturb, world, &out);
         dt_run_identity id = {.scene = &scene, .options = options, .command_line = command_line};
         dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
         double started = dt_monotonic_seconds();

@@ -105,8 +105,8 @@ static int wrap_begin(void *self, const dt_run_identity *id, const dt_world *w, 
         return -1;
     }
     if (po->p.particle >= w->particles.count)
-        return dt_fail(err, DT_ERR_INPUT, "demtrace run: --perturb: particle %d does not exist; the scene has %d "
-                       "particles (0 to %d)", po->p.particle, w->particles.count,
+        return dt_fail(err, DT_ERR_INPUT, "%s: particle %d does not exist; the scene has %d "
+                       "particles (0 to %d)", po->what, po->p.particle, w->particles.count,
                        w->particles.count - 1);
     return po->inner.begin ? po->inner.begin(po->inner.self, id, w, err) : 0;
 }
@@ -151,14 +151,15 @@ static int wrap_end(void *self, const dt_world *w, const char *status, dt_error 
     return po->inner.end ? po->inner.end(po->inner.self, w, status, err) : 0;
 }
 
-void dt_perturb_wrap(dt_perturb_output *po, const char *spec, dt_world *world, dt_output *out)
+void dt_perturb_wrap(dt_perturb_output *po, const char *what, const char *spec, dt_world *world,
+                     dt_output *out)
 {
     if (!spec) return;
     memset(po, 0, sizeof *po);
     po->inner = *out;
     po->world = world;
-    po->bad_spec = dt_perturbation_parse(spec, "demtrace run: --perturb", &po->p,
-                                         &po->parse_error) != 0;
+    po->what = what;
+    po->bad_spec = dt_perturbation_parse(spec, what, &po->p, &po->parse_error) != 0;
     *out = (dt_output){.self = po, .begin = wrap_begin, .step = wrap_step, .kpi = wrap_kpi,
                        .final_kpi = wrap_final_kpi, .event = wrap_event, .end = wrap_end};
 }

@@ -50,7 +50,7 @@ static int record_b(char *path, size_t size, const char *name, uint32_t stride, 
     if (w) {
         dt_output out = dt_trace_output_make(t);
         dt_perturb_output perturb;
-        dt_perturb_wrap(&perturb, spec, w, &out);
+        dt_perturb_wrap(&perturb, "demtrace run: --perturb", spec, w, &out);
         dt_run_identity id = {.scene = &scene, .options = w->options, .command_line = "test_bisect"};
         dt_run_control control = {.quiet = true};
         rc = dt_run_world(w, &id, &out, &control, &err);
