@@ -30,11 +30,17 @@ typedef struct dt_audit_options {
     bool force;                       /* replace an existing trace */
     uint64_t steps;                   /* 0: the scene's duration */
     uint32_t hash_stride;             /* 0: every step */
+    const char *perturb;              /* debug: "STEP:PARTICLE:FIELD" flipped in every run
+                                      ** but the first (demtrace/perturb.h), to see the
+                                      ** audit catch it; NULL: none */
 } dt_audit_options;
 
 /* Run the audit, print its report on `report` and store it in the trace's
-** reports table (kind "audit"). Returns 0, or -1 with err set. A
-** disagreement is a finding, not an error. */
+** reports table (kind "audit"). Returns 0 when every deterministic run has
+** the reference run's hash at every step both recorded (or there is no
+** deterministic run), 1 when one differs (the report says which and
+** where), -1 with err set when the audit could not be made. A
+** non-deterministic run that differs is a finding, not a failure. */
 int dt_audit(const dt_audit_options *options, FILE *report, dt_error *err);
 
 #endif

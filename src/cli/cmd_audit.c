@@ -6,6 +6,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "demtrace/audit.h"
+#include "demtrace/perturb.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,7 +19,12 @@ const char dt_cmd_audit_usage[] =
     "then reports: the state hash agreement of every run with the first\n"
     "deterministic run (first differing step), each KPI's mean, standard\n"
     "deviation and max - min per mode, and the wall-time cost of determinism.\n"
-    "The report is printed and stored in the trace (table reports).\n"
+    "The report is printed and stored in the trace (table reports); its last\n"
+    "line is the verdict.\n"
+    "Exit status 0 when every deterministic run has the first deterministic\n"
+    "run's state hash at every step both recorded (a non-deterministic run that\n"
+    "differs is what the audit measures, not a failure), 1 when one differs,\n"
+    "2 bad input.\n"
     "\n"
     "options:\n"
     "  --threads LIST     thread counts, e.g. 1,2,4,8 (default 1,2)\n"
@@ -30,6 +36,9 @@ const char dt_cmd_audit_usage[] =
     "  --set PATH=VALUE   override a scene value (repeatable)\n"
     "  --steps N          stop each run after N steps\n"
     "  --hash-stride N    record the state hash every N steps (default 1)\n"
+    "  --perturb S:P:F    debug: flip the last bit of particle P's field F (x y z vx vy\n"
+    "                     vz wx wy wz) after step S in every run but the first, to see\n"
+    "                     the audit catch a difference (docs/bisect.md)\n"
     "\n"
     "example:\n"
     "  demtrace audit scenes/D-drawdown-reduced.json --threads 1,2,4 --repeat 2 --trace audit.db\n";
@@ -68,7 +77,7 @@ static int parse_modes(const char *text, dt_audit_options *o, dt_error *err)
 
 int dt_cmd_audit(int argc, char **argv)
 {
-    const char *threads = "1,2", *modes = "det,nondet", *trace = NULL, *case_name = NULL;
+    const char *threads = "1,2", *modes = "det,nondet", *trace = NULL, *case_name = NULL, *perturb = NULL;
     int repeat = 1, steps = 0, stride = 0;
     bool force = false;
     dt_arg_list sets = {.count = 0};
@@ -78,6 +87,7 @@ int dt_cmd_audit(int argc, char **argv)
         {"--force", DT_ARG_FLAG, &force, 0},       {"--case", DT_ARG_STRING, &case_name, 0},
         {"--set", DT_ARG_LIST, &sets, 0},          {"--steps", DT_ARG_COUNT, &steps, 1},
         {"--hash-stride", DT_ARG_COUNT, &stride, 1},
+        {"--perturb", DT_ARG_STRING, &perturb, 0},
     };
     const char *positional[1];
     int positional_count;
@@ -88,8 +98,12 @@ int dt_cmd_audit(int argc, char **argv)
     if (positional_count != 1)
         return dt_args_expected("audit", "a scene file");
     dt_audit_options o = {.scene_path = positional[0], .case_name = case_name, .repeat = repeat,
-                          .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride};
+                          .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride,
+                          .perturb = perturb};
     if (parse_threads(threads, &o, &err) || parse_modes(modes, &o, &err)) return dt_cli_report("audit", &err);
+    dt_perturbation perturbation;  /* refused before any trace is created */
+    if (perturb && dt_perturbation_parse(perturb, "demtrace audit: --perturb", &perturbation, &err))
+        return dt_cli_report("audit", &err);
     dt_override_set overrides;
     if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("audit", &err);
     o.overrides = overrides.items;
@@ -100,5 +114,6 @@ int dt_cmd_audit(int argc, char **argv)
         trace = default_trace;
     }
     o.trace_path = trace;
-    return dt_audit(&o, stdout, &err) ? dt_cli_report("audit", &err) : 0;
+    int rc = dt_audit(&o, stdout, &err);
+    return rc < 0 ? dt_cli_report("audit", &err) : rc;
 }

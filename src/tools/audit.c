@@ -6,9 +6,12 @@
 ** series, which are the values whose spread the report gives. Hash
 ** agreement is read back from the trace afterwards: every run against the
 ** first deterministic run (or the first run when there is none), step by
-** step, over the steps both recorded.
+** step, over the steps both recorded. The verdict holds only the
+** deterministic runs to it: a non-deterministic run that differs is what
+** the audit measures, not a failure.
 */
 #include "demtrace/audit.h"
+#include "demtrace/perturb.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/world.h"
@@ -78,6 +81,8 @@ static int run_one(const dt_audit_options *o, const dt_scene *scene, audit_run *
     dt_output collector = {.self = run, .kpi = collect_kpi, .final_kpi = collect_final};
     dt_output_fan fan = {.outputs = {&trace_out, &collector}, .count = 2};
     dt_output out = dt_output_fan_make(&fan);
+    dt_perturb_output perturb;
+    dt_perturb_wrap(&perturb, "demtrace audit: --perturb", first ? NULL : o->perturb, world, &out);
     char command[256];
     snprintf(command, sizeof command, "demtrace audit %s (threads %d, %s, repetition %d)", o->scene_path,
              run->threads, run->nondeterministic ? "nondet" : "det", run->repetition + 1);
@@ -154,6 +159,38 @@ static double mean_seconds(const audit_run *runs, int count, bool nondet, int th
     return n ? sum / n : NAN;
 }
 
+/* The first deterministic run whose hashes differ from the reference's
+** (itself deterministic), or NULL. */
+static const audit_run *broken_determinism(const audit_run *runs, int count)
+{
+    if (runs[0].nondeterministic) return NULL;
+    for (int r = 0; r < count; r++)
+        if (!runs[r].nondeterministic && !runs[r].agrees) return &runs[r];
+    return NULL;
+}
+
+static void print_verdict(FILE *f, const audit_run *runs, int count, const audit_run *reference)
+{
+    const audit_run *broken = broken_determinism(runs, count);
+    int det = 0, nondet_differ = 0;
+    for (int r = 0; r < count; r++) {
+        det += !runs[r].nondeterministic;
+        nondet_differ += runs[r].nondeterministic && !runs[r].agrees;
+    }
+    if (broken)
+        fprintf(f, "\nFAIL: deterministic run %lld (%d thread%s, repetition %d) differs from run %lld first "
+                "at step %llu: the deterministic mode did not repeat its bits\n", (long long)broken->id,
+                broken->threads, broken->threads == 1 ? "" : "s", broken->repetition + 1,
+                (long long)reference->id, (unsigned long long)broken->first_difference);
+    else if (det)
+        fprintf(f, "\nPASS: the %d deterministic run%s %s run %lld's state hash at every step both "
+                "recorded%s\n", det, det == 1 ? "" : "s", det == 1 ? "is" : "have", (long long)reference->id,
+                nondet_differ ? "; the non-deterministic runs that differ are not held to it" : "");
+    else
+        fprintf(f, "\nno deterministic run: none is held to repeat run %lld's bits\n",
+                (long long)reference->id);
+}
+
 /* The report, into a memory stream so it can be printed and stored alike. */
 static char *write_report(const dt_audit_options *o, const dt_scene *scene, const audit_run *runs, int count,
                           const audit_run *reference)
@@ -194,6 +231,7 @@ static char *write_report(const dt_audit_options *o, const dt_scene *scene, cons
                     o->threads[t] == 1 ? " " : "s", det, nondet, det / nondet);
         }
     }
+    print_verdict(f, runs, count, reference);
     fclose(f);
     return text;
 }
@@ -235,6 +273,7 @@ int dt_audit(const dt_audit_options *o, FILE *report, dt_error *err)
         fputs(text, report);
         rc = dt_trace_store_report(o->trace_path, "audit", text, err);
     }
+    if (rc == 0 && broken_determinism(runs, count)) rc = 1;
     free(text);
     free(runs);
     dt_scene_free(&scene);

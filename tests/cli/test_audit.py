@@ -46,6 +46,24 @@ def test_audit_detects_the_nondeterministic_mode(tmp):
     assert stored == out
 
 
+def test_a_deterministic_run_that_differs_fails_the_audit(tmp):
+    audit = ["audit", scene("C-rolling-slope.json"), "--steps", "200", "--threads", "1", "--repeat", "2",
+             "--modes", "det"]
+    _, out, _ = run(*audit, "--trace", "same.db", cwd=tmp)
+    assert out.strip().splitlines()[-1] == ("PASS: the 2 deterministic runs have run 1's state hash at every "
+                                            "step both recorded"), out
+    # one bit flipped after step 100 in the second run: determinism broken, as far as the audit can tell
+    code, out, err = run(*audit, "--perturb", "100:0:vx", "--trace", "flipped.db", cwd=tmp, check=False)
+    assert code == 1, f"exit status {code}: {err.strip()}"
+    assert rows(out)[2] == (1, "det", "differ first at step 100"), rows(out)
+    verdict = out.strip().splitlines()[-1]
+    assert verdict == ("FAIL: deterministic run 2 (1 thread, repetition 2) differs from run 1 first at step "
+                       "100: the deterministic mode did not repeat its bits"), out
+    with sqlite3.connect(os.path.join(tmp, "flipped.db")) as c:
+        assert c.execute("SELECT text FROM reports WHERE kind = 'audit'").fetchone()[0] == out
+    report(verdict)
+
+
 def shell_scene(tmp):
     """A sphere of R 30 mm with 200 pellets (r 4 mm) touching its surface
     (Fibonacci points, overlap 0.08 mm): particle 0's row holds 200 touching
