@@ -27,7 +27,9 @@ const char dt_cmd_resume_usage[] =
     "usage: demtrace resume TRACE.db [--run N] [--quiet]\n"
     "\n"
     "Continues a killed run from its last snapshot to the scene's end, appending\n"
-    "to the trace (rows after that snapshot are recomputed).\n"
+    "to the trace (rows after that snapshot are recomputed). Refuses a completed\n"
+    "run, a trace another demtrace process is writing, and a restored state whose\n"
+    "hash is not the one the trace recorded at its step (exit status 2).\n"
     "\n"
     "example:\n"
     "  demtrace resume drawdown.db\n";
