@@ -255,9 +255,11 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
     CHECK_MSG(record(whole, &scene, &o, 0, &err) == 0, "%s", err.message);
     CHECK(count_of(whole, whole, "SELECT count(*) FROM kpi_final WHERE name LIKE '%.before_opening'") == 4);
     /* 100: a snapshot and a KPI sample; 150: the same, and the settled
-    ** step of the before_opening KPIs; 230: after them, between snapshots */
-    const uint64_t kill_steps[] = {100, 150, 230};
-    for (int k = 0; k < 3; k++) {
+    ** step of the before_opening KPIs; 151: once the snapshot at 150 is
+    ** durable (resumed from the settled step itself, which the run loop
+    ** does not measure again); 230: after them, between snapshots */
+    const uint64_t kill_steps[] = {100, 150, 151, 230};
+    for (int k = 0; k < 4; k++) {
         tmp_path(path, sizeof path, "drawdown-killed.db");
         CHECK(record_and_kill_at(path, &scene, &o, kill_steps[k]));
         uint64_t from;
