@@ -1,6 +1,6 @@
 fixtures = static_library('fixtures', files('fixtures.c'), dependencies : [demtrace_dep])
 fixtures_dep = declare_dependency(link_with : fixtures, dependencies : [demtrace_dep, harness_dep])
-foreach t : ['collision', 'eepa', 'rolling', 'neighbour', 'determinism', 'stability',
+foreach t : ['collision', 'pair_law', 'eepa', 'rolling', 'neighbour', 'determinism', 'stability',
            'contact_batch']
   exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
   test(t, exe, suite : 'unit', env : test_env, timeout : 300)
@@ -16,7 +16,7 @@ foreach t : ['scene', 'scene_overrides', 'scene_generate']
     workdir : meson.current_source_dir())
 endforeach
 # trace: snapshots, the SQLite store, replay/resume, kill tests
-foreach t : ['trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
+foreach t : ['state_hash', 'trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
   exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
   test(t, exe, suite : 'unit', env : test_env, timeout : 600)
 endforeach

@@ -201,7 +201,99 @@ static void large_surface_energy_takes_f_lim_branch(void)
     CHECK(st.min_force >= s.f_min - 1e-9 * fabs(s.f_min));
 }
 
-DT_TESTS(DT_TEST(force_continuous_across_branch_switches),
+/* ---- the spec's EEPA, written for this test (models.md, EEPA) ---------- */
+
+typedef struct spec_eepa {
+    double k1, k2, f0, lambda, m, chi, gamma, r_eff;
+    double delta_e, delta_p_m, delta_prev, f_min, k_a;
+    int branch;               /* 0 none yet, 1 k_1, 2 k_2, 3 adhesion */
+    bool surface_branch_seen; /* F_min = F_0 - 3/2 pi gamma a was taken */
+    bool lim_branch_seen;     /* F_min = (F_0 + F_lim) / 2 was taken */
+} spec_eepa;
+
+static void spec_adhesion_branch(spec_eepa *e)
+{
+    double a = sqrt(2.0 * e->delta_e * e->r_eff);
+    double f_lim = e->f0 - e->k2 * pow(e->delta_e, e->m);
+    double surface = e->f0 - 1.5 * M_PI * e->gamma * a;
+    e->f_min = surface > f_lim ? surface : (e->f0 + f_lim) / 2.0;
+    e->surface_branch_seen |= surface > f_lim;
+    e->lim_branch_seen |= !(surface > f_lim);
+    if (e->f_min == e->f0) {
+        e->k_a = 0.0;
+        return;
+    }
+    double delta_min = pow(pow(e->delta_e, e->m) - (e->f0 - e->f_min) / e->k2, 1.0 / e->m);
+    e->k_a = (e->f0 - e->f_min) / pow(delta_min, e->chi);
+}
+
+static double spec_eepa_step(spec_eepa *e, double delta)
+{
+    if (e->branch == 3 && delta > e->delta_prev)  /* 1. reload from the adhesion branch */
+        e->delta_p_m = pow(e->delta_prev, e->m) + e->k_a * pow(e->delta_prev, e->chi) / e->k2;
+    double loading = e->k1 * pow(delta, e->m);  /* 2. the force and its branch */
+    double unloading = e->k2 * (pow(delta, e->m) - e->delta_p_m);
+    double adhesion = -e->k_a * pow(delta, e->chi);
+    double inner = fmax(unloading, adhesion);
+    e->branch = loading <= inner ? 1 : unloading >= adhesion ? 2 : 3;
+    double force = e->f0 + fmin(loading, inner);
+    if (e->branch == 1) {  /* 3. virgin loading moves the envelope */
+        e->delta_e = pow(e->lambda, 1.0 / e->m) * delta;
+        e->delta_p_m = pow(e->delta_e, e->m);
+        spec_adhesion_branch(e);
+    }
+    e->delta_prev = delta;
+    return force;
+}
+
+/* A load-unload-reload cycle with F_0 != 0 and gamma* > 0, against the
+** spec's procedure above, step by step: load, unload into adhesion, reload
+** below the old maximum (a new k_2 branch), unload, reload past the
+** maximum (virgin loading again, a new envelope), unload until the contact
+** breaks. Both F_min branches are taken (a modest and a large gamma*). The
+** force and F_min agree to 1e-11 relative (pow against sqrt(d) d). */
+static void cycle_matches_the_spec(void)
+{
+    const struct { double f0, lambda, gamma, m, chi; } cards[] = {
+        {-40.0, 0.4, 30.0, 1.5, 1.5}, {-40.0, 0.4, 1e6, 1.5, 1.5}, {-5.0, 0.3, 10.0, 1.7, 1.3}};
+    const double legs[] = {0.02, 0.004, 0.014, 0.003, 0.03, 1e-6};
+    bool surface = false, lim = false;
+    for (int c = 0; c < 3; c++) {
+        dt_pair_params pp = eepa_card(cards[c].f0, cards[c].lambda, cards[c].gamma, cards[c].m, cards[c].chi);
+        double k1 = 4.0 / 3.0 * pp.e_star * sqrt(0.25);
+        spec_eepa e = {.k1 = k1, .k2 = k1 / (1.0 - cards[c].lambda), .f0 = cards[c].f0, .lambda = cards[c].lambda,
+                       .m = cards[c].m, .chi = cards[c].chi, .gamma = cards[c].gamma, .r_eff = 0.25};
+        dt_eepa_state s;
+        memset(&s, 0, sizeof s);
+        double delta = 0.0, worst = 0.0, lowest = 0.0;
+        int steps = 0, adhesion_steps = 0;
+        for (int leg = 0; leg < 6; leg++) {
+            double dir = legs[leg] > delta ? 1 : -1;
+            while ((legs[leg] - delta) * dir > 0.5e-6) {
+                delta += dir * 1e-6;
+                double k_n, f_min, got = dt_eepa_normal(&pp, 0.25, delta, &s, &k_n, &f_min);
+                double want = spec_eepa_step(&e, delta);
+                double off = fabs(got - want) / fmax(fabs(want), fabs(cards[c].f0));
+                CHECK_MSG(off <= 1e-11 && fabs(f_min - e.f_min) <= 1e-11 * fabs(e.f_min),
+                          "card %d, step %d (d = %.6g m): force %.17g N, spec %.17g N; F_min %.17g, spec %.17g",
+                          c, steps, delta, got, want, f_min, e.f_min);
+                worst = fmax(worst, off);
+                lowest = fmin(lowest, want);
+                adhesion_steps += e.branch == 3;
+                steps++;
+            }
+        }
+        dt_test_report("card %d (F_0 %g, lambda_p %g, gamma %g, m %g, chi %g): %d steps, %d on the adhesion "
+                       "branch, lowest force %.6g N, largest difference %.2e", c, cards[c].f0, cards[c].lambda,
+                       cards[c].gamma, cards[c].m, cards[c].chi, steps, adhesion_steps, lowest, worst);
+        CHECK(adhesion_steps > 100 && lowest < cards[c].f0);
+        surface |= e.surface_branch_seen;
+        lim |= e.lim_branch_seen;
+    }
+    CHECK(surface && lim);
+}
+
+DT_TESTS(DT_TEST(cycle_matches_the_spec), DT_TEST(force_continuous_across_branch_switches),
          DT_TEST(equals_hertz_without_plasticity_or_adhesion),
          DT_TEST(scene_a_eepa_matches_hertz),
          DT_TEST(pull_off_force_at_first_contact_and_break),

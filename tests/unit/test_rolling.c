@@ -81,5 +81,35 @@ static void held_when_resistance_exceeds_tan_theta(void)
     CHECK_REL(r.mean_moment, torque, 0.01);
 }
 
+/* A plane sliding under a resting sphere at u = 0.1 m/s along x (a
+** conveyor): friction accelerates the sphere and spins it until its contact
+** point moves with the plane, v - omega_y R = u. With the friction's
+** impulse J, m v = J and I omega_y = -J R, so for a solid sphere
+** (I = 2/5 m R^2) v = 2/7 u and omega_y R = -5/7 u: the rigid-body answer,
+** whatever mu_s and the contact's stiffness. */
+static void moving_plane_drags_a_resting_sphere(void)
+{
+    dt_scene scene;
+    rolling_scene(&scene, 0.0, 0.0, 1e9, DT_INTEGRATOR_VELOCITY_VERLET);
+    scene.interactions[0].friction = 0.5;
+    /* at rest at its equilibrium overlap (m g = (4/3) E* sqrt(R) d^(3/2)) */
+    double r = 0.005, m = 3900.0 * 4.0 / 3.0 * M_PI * r * r * r, e_star = 2.5e8 / (1.0 - 0.25 * 0.25);
+    scene.particles[0].position[2] = r - pow(3.0 * m * 9.81 / (4.0 * e_star * sqrt(r)), 2.0 / 3.0);
+    const double u = 0.1;
+    scene.walls[0].motion_count = 1;
+    scene.walls[0].motion[0] = (dt_motion_segment){0.0, 1e9, {u, 0.0, 0.0}};
+    dt_error err;
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    CHECK_MSG(w != NULL, "%s", w ? "" : err.message);
+    for (int k = 0; k < 3000; k++) CHECK(dt_world_step(w, &err) == 0);  /* 30 ms: slip ends after 6 */
+    double v = w->particles.vx[0], omega = w->particles.wy[0];
+    dt_test_report("after 30 ms on a plane at %.2f m/s: v_x %.6f m/s (2/7 u = %.6f), omega_y R %.6f m/s "
+                   "(-5/7 u = %.6f)", u, v, 2.0 / 7.0 * u, omega * r, -5.0 / 7.0 * u);
+    CHECK_REL(v, 2.0 / 7.0 * u, 0.01);
+    CHECK_REL(omega * r, -5.0 / 7.0 * u, 0.01);
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+}
+
 DT_TESTS(DT_TEST(rolls_without_resistance), DT_TEST(rolls_with_resistance_below_tan_theta),
-         DT_TEST(held_when_resistance_exceeds_tan_theta))
+         DT_TEST(held_when_resistance_exceeds_tan_theta), DT_TEST(moving_plane_drags_a_resting_sphere))
