@@ -17,6 +17,7 @@
 #include "engine/pool.h"
 #include "engine/world_impl.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,31 +69,64 @@ static double largest_radius(const dt_particles *p)
     return r;
 }
 
-/* Step 1. Returns -1 when out of memory. */
-static int bin_particles(dt_world *world)
+/* The bounding box of the positions into lo, hi. A position that is not
+** finite, or a box wider than a double can hold, has no cell: -1 with err
+** naming the particle (the state has stopped meaning anything). */
+static int bounding_box(const dt_particles *p, double lo[3], double hi[3], dt_error *err)
+{
+    const double *pos[3] = {p->px, p->py, p->pz};
+    int lowest[3] = {0, 0, 0}, highest[3] = {0, 0, 0};
+    for (int c = 0; c < 3; c++) {
+        lo[c] = INFINITY;
+        hi[c] = -INFINITY;
+    }
+    for (int k = 0; k < p->count; k++)
+        for (int c = 0; c < 3; c++) {
+            double x = pos[c][k];
+            if (!isfinite(x))
+                return dt_fail(err, DT_ERR_NUMERIC, "particle %d has a non-finite position (%g, %g, %g) m; "
+                               "the neighbour search cannot place it in a cell", k, p->px[k], p->py[k], p->pz[k]);
+            if (x < lo[c]) { lo[c] = x; lowest[c] = k; }
+            if (x > hi[c]) { hi[c] = x; highest[c] = k; }
+        }
+    for (int c = 0; c < 3; c++)
+        if (!isfinite(hi[c] - lo[c])) {
+            int a = lowest[c], b = highest[c];
+            return dt_fail(err, DT_ERR_NUMERIC, "particles %d at (%g, %g, %g) m and %d at (%g, %g, %g) m are "
+                           "farther apart in %c than a double holds; the neighbour search cannot place them "
+                           "in cells", a, p->px[a], p->py[a], p->pz[a], b, p->px[b], p->py[b], p->pz[b], "xyz"[c]);
+        }
+    return 0;
+}
+
+/* Step 1. Returns -1 with err when out of memory or when the positions
+** cannot be binned. */
+static int bin_particles(dt_world *world, dt_error *err)
 {
     dt_particles *p = &world->particles;
     dt_neighbour_grid *g = &world->grid;
     int n = p->count;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    const double *pos[3] = {p->px, p->py, p->pz};
-    for (int c = 0; c < 3; c++)
-        for (int k = 0; k < n; k++) {
-            if (pos[c][k] < lo[c]) lo[c] = pos[c][k];
-            if (pos[c][k] > hi[c]) hi[c] = pos[c][k];
-        }
+    double lo[3], hi[3];
+    if (bounding_box(p, lo, hi, err)) return -1;
     double cell = 2 * largest_radius(p) + world->skin;
     /* Keep the grid at most ~2 cells per particle: a bed spread thinly over
-    ** a large box would otherwise allocate mostly empty cells. */
+    ** a large box would otherwise allocate mostly empty cells, and one
+    ** particle flung far away would ask for more cells than an int counts.
+    ** The sizes are doubles until they are known to be that small, so that
+    ** any finite box ends in a grid (the cells grow until it fits). */
+    double most = 2.0 * n + 64;
+    if (most > INT_MAX - 1) most = INT_MAX - 1;
+    double dims[3];
     for (;;) {
-        long long cells = 1;
+        double cells = 1;
         for (int c = 0; c < 3; c++) {
-            g->dims[c] = (int)floor((hi[c] - lo[c]) / cell) + 1;
-            cells *= g->dims[c];
+            dims[c] = floor((hi[c] - lo[c]) / cell) + 1;
+            cells *= dims[c];
         }
-        if (cells <= 2LL * n + 64) break;
+        if (cells <= most) break;
         cell *= 1.25;
     }
+    for (int c = 0; c < 3; c++) g->dims[c] = (int)dims[c];
     for (int c = 0; c < 3; c++) g->origin[c] = lo[c];
     g->cell_size = cell;
     g->cell_count = g->dims[0] * g->dims[1] * g->dims[2];
@@ -102,11 +136,13 @@ static int bin_particles(dt_world *world)
         if (start) g->cell_start = start;
         int32_t *cursor = realloc(g->cell_cursor, sizeof(int32_t) * (size_t)capacity);
         if (cursor) g->cell_cursor = cursor;
-        if (!start || !cursor) return -1;
+        if (!start || !cursor) return dt_fail(err, DT_ERR_INTERNAL, "neighbour search: out of memory");
         g->cell_capacity = capacity;
     }
     memset(g->cell_start, 0, sizeof(int32_t) * (size_t)(g->cell_count + 1));
     double inv = 1.0 / cell;
+    /* (x - lo) / cell is below dims; times the rounded inverse it can reach
+    ** dims at the far edge: the clamp */
     for (int k = 0; k < n; k++) {
         int cx = (int)((p->px[k] - lo[0]) * inv);
         int cy = (int)((p->py[k] - lo[1]) * inv);
@@ -264,23 +300,24 @@ static int reserve_like(dt_world *world, dt_contact_list *list, int count, bool 
     return dt_contact_list_reserve(list, capacity, world->has_rolling, world->has_eepa, two_sided);
 }
 
-int dt_neighbour_rebuild(dt_world *world)
+int dt_neighbour_rebuild(dt_world *world, dt_error *err)
 {
-    if (ensure_work(world)) return -1;
+    static const char oom[] = "neighbour search: out of memory";
+    if (ensure_work(world)) return dt_fail(err, DT_ERR_INTERNAL, "%s", oom);
     int n = world->particles.count;
     if (n == 0) return 0;
-    if (bin_particles(world)) return -1;
+    if (bin_particles(world, err)) return -1;
     dt_pool_run(world->pool, collect_candidates, world);
     dt_neighbour_work *work = world->neighbour_work;
     for (int w = 0; w < work->workers; w++)
-        if (work->buffer[w].oom) return -1;
+        if (work->buffer[w].oom) return dt_fail(err, DT_ERR_INTERNAL, "%s", oom);
 
     swap_lists(&world->pp, &world->pp_old);
     swap_lists(&world->pw, &world->pw_old);
-    if (prefix_starts(&world->pp, work->pair_count_of, n)) return -1;
-    if (prefix_starts(&world->pw, work->wall_count_of, n)) return -1;
-    if (reserve_like(world, &world->pp, world->pp.count, true)) return -1;
-    if (reserve_like(world, &world->pw, world->pw.count, false)) return -1;
+    if (prefix_starts(&world->pp, work->pair_count_of, n) || prefix_starts(&world->pw, work->wall_count_of, n) ||
+        reserve_like(world, &world->pp, world->pp.count, true) ||
+        reserve_like(world, &world->pw, world->pw.count, false))
+        return dt_fail(err, DT_ERR_INTERNAL, "%s", oom);
     dt_pool_run(world->pool, assemble, world);
 
     dt_particles *p = &world->particles;

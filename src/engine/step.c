@@ -73,14 +73,14 @@ static bool lists_outdated(const dt_world *world)
     return 2.0 * max_particle >= world->skin || max_particle + max_wall >= world->skin;
 }
 
-int dt_world_prepare_forces(dt_world *world, double t, dt_error *err)
+int dt_world_prepare_forces(dt_world *world, uint64_t eval_step, dt_error *err)
 {
+    double t = (double)eval_step * world->dt;
     dt_walls_update(world, t);
     dt_gravity_at(world->scene, t, world->gravity);
     if (world->needs_rebuild || lists_outdated(world)) {
-        if (dt_neighbour_rebuild(world))
-            return dt_fail(err, DT_ERR_INTERNAL, "neighbour search: out of memory at step %llu",
-                           (unsigned long long)world->step);
+        if (dt_neighbour_rebuild(world, err))
+            return dt_error_prefix(err, "step %llu (t = %.9g s): ", (unsigned long long)eval_step, t);
         for (int w = 0; w < dt_pool_size(world->pool); w++) world->worker[w].max_displacement2 = 0.0;
     }
     return 0;
@@ -94,7 +94,12 @@ int dt_world_step(dt_world *world, dt_error *err)
     dt_gravity_at(world->scene, t_eval, world->gravity);
     if (integrator->before_forces || world->options.nondeterministic)
         dt_pool_run(world->pool, phase_before, world);
-    if (dt_world_prepare_forces(world, t_eval, err)) return -1;
+    if (dt_world_prepare_forces(world, eval_step, err)) {
+        /* the state that failed is the one the drift made: the run reports
+        ** the failure at its step, as it does for the non-finite check */
+        world->step = eval_step;
+        return -1;
+    }
     /* The history this evaluation leaves is the state's at the end of the
     ** step, whatever the integrator: records kept now describe step + 1. */
     int recorded = dt_forces_evaluate(world, world->record_stride &&

@@ -5,8 +5,10 @@
 
 #include "engine/world_impl.h"
 
-/* Walls and gravity to time t (s); neighbour lists rebuilt when outdated. */
-int dt_world_prepare_forces(dt_world *world, double t, dt_error *err);
+/* Walls and gravity to the time of step eval_step (eval_step x dt), the
+** state the next force evaluation sees; neighbour lists rebuilt when
+** outdated. -1 with err ("step N (t = ...): ...") when they cannot be. */
+int dt_world_prepare_forces(dt_world *world, uint64_t eval_step, dt_error *err);
 
 /* One force evaluation into the particles' force arrays without moving
 ** anything: velocity Verlet needs the forces at t = 0 before its first

@@ -228,7 +228,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         }
         memset(work->batches, 0, batches_size);
     }
-    if (dt_world_prepare_forces(world, 0.0, err)) goto fail;
+    if (dt_world_prepare_forces(world, 0, err)) goto fail;
     if (world->integrator->forces_after_drift && dt_world_evaluate_initial_forces(world, err)) goto fail;
     return world;
 fail:

@@ -148,7 +148,11 @@ struct dt_world {
 };
 
 /* Stage entry points (each in its own file). */
-int dt_neighbour_rebuild(dt_world *world);
+/* The lists for the current positions (neighbour.c). -1 with err when out
+** of memory (DT_ERR_INTERNAL) or when a position cannot be placed in the
+** grid (DT_ERR_NUMERIC: not finite, or particles farther apart than a
+** double holds). */
+int dt_neighbour_rebuild(dt_world *world, dt_error *err);
 void dt_neighbour_free(dt_world *world);
 /* Every contact's force into its slot and every particle's total force and
 ** torque (forces.c). keep_records: also write the live contacts' canonical

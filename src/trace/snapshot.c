@@ -355,7 +355,7 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
     uint64_t eval_step = world->integrator->forces_after_drift ? world->step
                          : (world->step > 0 ? world->step - 1 : 0);
     world->needs_rebuild = true;
-    return dt_world_prepare_forces(world, (double)eval_step * world->dt, err);
+    return dt_world_prepare_forces(world, eval_step, err);
 }
 
 int dt_world_restore_snapshot(dt_world *world, const void *bytes, size_t size, dt_error *err)

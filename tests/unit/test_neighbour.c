@@ -2,9 +2,12 @@
 ** Neighbour search against an O(N^2) oracle: every pair whose surfaces are
 ** closer than the skin, and every particle-wall pair within reach, must be
 ** listed, sorted by (i, j), with nothing else; including particles exactly
-** on cell boundaries and at the edges of the domain.
+** on cell boundaries and at the edges of the domain. And positions the grid
+** cannot hold: one sphere far away, one flung away at 1e20 m/s, a position
+** that overflowed, a box wider than a double.
 */
 #include "engine/world_impl.h"
+#include "fixtures.h"
 #include "harness.h"
 
 #include <math.h>
@@ -182,5 +185,115 @@ static void contacts_after_motion_match_oracle(void)
     CHECK(live == oracle && mismatched == 0);
 }
 
+/* Every particle's cell is one of the grid's, and the grid has at most
+** 2 n + 64 cells (the bound that keeps it from allocating empty space). */
+static bool grid_is_bounded(const dt_world *w)
+{
+    const dt_neighbour_grid *g = &w->grid;
+    if (g->cell_count != g->dims[0] * g->dims[1] * g->dims[2]) return false;
+    if (g->cell_count < 1 || g->cell_count > 2 * w->particles.count + 64) return false;
+    for (int k = 0; k < w->particles.count; k++)
+        if (g->particle_cell[k] < 0 || g->particle_cell[k] >= g->cell_count) return false;
+    return true;
+}
+
+/* Scene A with sphere 1 at x = 3e9 m: 3e9 / 1.05 m cells did not fit an int
+** (the build crashed); the cells now grow until the box fits, and the two
+** spheres land in the first and the last cell along x. */
+static void far_sphere_is_binned(void)
+{
+    dt_scene scene;
+    collision_setup setup = collision_defaults();
+    collision_scene(&scene, &setup);
+    scene.particles[1].position[0] = 3e9;
+    dt_error err;
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    CHECK_MSG(w, "%s", err.message);
+    bool bounded = grid_is_bounded(w);
+    int dims[3] = {w->grid.dims[0], w->grid.dims[1], w->grid.dims[2]};
+    int cells[2] = {w->grid.particle_cell[0], w->grid.particle_cell[1]}, pairs = w->pp.count;
+    int stepped = 0;
+    while (stepped < 5 && dt_world_step(w, &err) == 0) stepped++;
+    double x1 = w->particles.px[1];
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+    CHECK(bounded);
+    CHECK_MSG(dims[0] > 1 && dims[1] == 1 && dims[2] == 1, "dims %d %d %d", dims[0], dims[1], dims[2]);
+    CHECK(cells[0] == 0 && cells[1] == dims[0] - 1);
+    CHECK(pairs == 0);
+    CHECK_MSG(stepped == 5, "%s", err.message);
+    CHECK_NEAR(x1, 3e9 - 5 * 5e-5, 1e-6);  /* at -1 m/s, as it started */
+}
+
+/* Sphere 1 at 1e20 m/s moves 5e15 m a step: every step rebuilds the lists
+** over a box that grows by that much, each time a bounded grid. */
+static void sphere_at_1e20_m_per_s_is_binned(void)
+{
+    dt_scene scene;
+    collision_setup setup = collision_defaults();
+    collision_scene(&scene, &setup);
+    scene.particles[1].velocity[0] = 1e20;
+    dt_error err;
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    CHECK_MSG(w, "%s", err.message);
+    int stepped = 0;
+    bool bounded = true;
+    while (stepped < 20 && dt_world_step(w, &err) == 0) {
+        stepped++;
+        bounded &= grid_is_bounded(w);
+    }
+    double x1 = w->particles.px[1];
+    uint64_t builds = w->stats.neighbour_builds;
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+    CHECK_MSG(stepped == 20, "%s", err.message);
+    CHECK(bounded);
+    CHECK(builds == 21);
+    CHECK_REL(x1, 20 * 1e20 * 5e-5, 1e-12);
+}
+
+/* A drift to infinity inside a step (x 1e308 + 1.5e308 m/s x 1 s) has no
+** cell: the step fails as a blow-up, at the step the drift made. */
+static void non_finite_position_is_an_error(void)
+{
+    dt_scene scene;
+    collision_setup setup = collision_defaults();
+    collision_scene(&scene, &setup);
+    scene.time_step = 1.0;
+    scene.allow_large_time_step = true;
+    scene.particles[1].position[0] = 1e308;
+    scene.particles[1].velocity[0] = 1.5e308;
+    dt_error err = {0};
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    CHECK_MSG(w, "%s", err.message);
+    int rc = dt_world_step(w, &err);
+    uint64_t step = dt_world_step_index(w);
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+    CHECK(rc == -1 && err.code == DT_ERR_NUMERIC && step == 1);
+    CHECK_STR(err.message, "step 1 (t = 1 s): particle 1 has a non-finite position (inf, 0, 0) m; the neighbour "
+                           "search cannot place it in a cell");
+}
+
+/* Spheres at -1e308 and 1e308 m: each position is finite, their distance
+** is not, so no cell size spans the box. */
+static void box_wider_than_a_double_is_an_error(void)
+{
+    dt_scene scene;
+    collision_setup setup = collision_defaults();
+    collision_scene(&scene, &setup);
+    scene.particles[0].position[0] = -1e308;
+    scene.particles[1].position[0] = 1e308;
+    dt_error err = {0};
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    dt_world_destroy(w);
+    dt_scene_free(&scene);
+    CHECK(!w && err.code == DT_ERR_NUMERIC);
+    CHECK_STR(err.message, "step 0 (t = 0 s): particles 0 at (-1e+308, 0, 0) m and 1 at (1e+308, 0, 0) m are "
+                           "farther apart in x than a double holds; the neighbour search cannot place them in cells");
+}
+
 DT_TESTS(DT_TEST(random_packing_matches_oracle), DT_TEST(dense_packing_matches_oracle),
-         DT_TEST(cell_boundaries_match_oracle), DT_TEST(contacts_after_motion_match_oracle))
+         DT_TEST(cell_boundaries_match_oracle), DT_TEST(contacts_after_motion_match_oracle),
+         DT_TEST(far_sphere_is_binned), DT_TEST(sphere_at_1e20_m_per_s_is_binned),
+         DT_TEST(non_finite_position_is_an_error), DT_TEST(box_wider_than_a_double_is_an_error))
