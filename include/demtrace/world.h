@@ -17,15 +17,23 @@
 
 typedef struct dt_world dt_world;
 
+/* The most worker threads a world starts: above the core count of any
+** machine the engine is meant for (more workers than cores only wait: the
+** split of work is fixed), and few enough that their stacks' address space
+** (8 MB each by default) fits where threads can be started at all. */
+#define DT_MAX_THREADS 1024
+
 typedef struct dt_run_options {
-    int threads;            /* worker threads, >= 1 */
+    int threads;            /* worker threads, 1 to DT_MAX_THREADS */
     bool nondeterministic;  /* accumulate forces in schedule order */
 } dt_run_options;
 
 dt_run_options dt_default_run_options(void);
 
 /* Build a world at t = 0 from the scene (which must outlive the world).
-** Refuses a time step above the Rayleigh limit unless the scene allows it. */
+** Refuses a time step above the Rayleigh limit unless the scene allows it,
+** and more than DT_MAX_THREADS threads (DT_ERR_INPUT); when the system
+** refuses to start the threads, DT_ERR_INTERNAL. */
 dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options,
                           dt_error *err);
 void dt_world_destroy(dt_world *world);

@@ -1,5 +1,6 @@
 /* Option parsing for the subcommands (see args.h). */
 #include "cli/args.h"
+#include "demtrace/world.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -28,13 +29,19 @@ static int take_value(const char *command, const dt_arg *arg, const char *value,
         list->items[list->count++] = value;
         return 0;
     }
-    case DT_ARG_COUNT: {
+    case DT_ARG_COUNT:
+    case DT_ARG_THREADS: {
         char *end;
         errno = 0;
         long v = strtol(value, &end, 10);
-        if (errno || end == value || *end || v < arg->minimum || v > INT_MAX)
+        bool threads = arg->kind == DT_ARG_THREADS;
+        if (errno || end == value || *end || v < arg->minimum || v > (threads ? DT_MAX_THREADS : INT_MAX)) {
+            if (threads)
+                return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s: expected a whole number from %d to %d, "
+                               "got \"%s\"", command, arg->name, arg->minimum, DT_MAX_THREADS, value);
             return dt_fail(err, DT_ERR_INPUT, "demtrace %s: %s: expected a whole number >= %d, got \"%s\"",
                            command, arg->name, arg->minimum, value);
+        }
         *(int *)arg->target = (int)v;
         return 0;
     }

@@ -17,6 +17,7 @@ typedef enum dt_arg_kind {
     DT_ARG_FLAG,     /* bool, no value */
     DT_ARG_STRING,   /* const char * */
     DT_ARG_COUNT,    /* int >= minimum */
+    DT_ARG_THREADS,  /* int, a worker thread count: minimum to DT_MAX_THREADS */
     DT_ARG_LIST      /* repeated string, collected into an array */
 } dt_arg_kind;
 
@@ -24,7 +25,7 @@ typedef struct dt_arg {
     const char *name;       /* "--threads" */
     dt_arg_kind kind;
     void *target;           /* bool*, const char**, int*, or dt_arg_list* */
-    int minimum;            /* DT_ARG_COUNT */
+    int minimum;            /* DT_ARG_COUNT, DT_ARG_THREADS */
 } dt_arg;
 
 #define DT_ARG_LIST_MAX 64
@@ -44,6 +45,11 @@ int dt_args_parse(const char *command, const char *usage, int argc, char **argv,
 ** stderr: "demtrace COMMAND: expected WHAT; see demtrace COMMAND --help".
 ** Returns the exit status (2). */
 int dt_args_expected(const char *command, const char *what);
+
+/* A macro's value as a string literal, for the usage texts
+** ("1 to " DT_ARG_STRING_OF(DT_MAX_THREADS)). */
+#define DT_ARG_STRINGIFY(x) #x
+#define DT_ARG_STRING_OF(x) DT_ARG_STRINGIFY(x)
 
 /* A table and its length, for dt_args_parse. */
 #define DT_ARG_TABLE(t) (t), (int)(sizeof(t) / sizeof((t)[0]))

@@ -6,6 +6,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "demtrace/audit.h"
+#include "demtrace/world.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,10 +42,10 @@ static int parse_threads(const char *text, dt_audit_options *o, dt_error *err)
     while (*p) {
         char *end;
         long v = strtol(p, &end, 10);
-        if (end == p || v < 1 || v > 1024 || (*end && *end != ',') || o->thread_count == DT_AUDIT_MAX_THREADS)
+        if (end == p || v < 1 || v > DT_MAX_THREADS || (*end && *end != ',') || o->thread_count == DT_AUDIT_MAX_THREADS)
             return dt_fail(err, DT_ERR_INPUT,
-                           "demtrace audit: --threads: expected up to %d whole numbers >= 1 separated by commas, "
-                           "got \"%s\"", DT_AUDIT_MAX_THREADS, text);
+                           "demtrace audit: --threads: expected up to %d whole numbers from 1 to %d separated by "
+                           "commas, got \"%s\"", DT_AUDIT_MAX_THREADS, DT_MAX_THREADS, text);
         o->threads[o->thread_count++] = (int)v;
         p = *end ? end + 1 : end;
     }

@@ -26,8 +26,8 @@ const char dt_cmd_run_usage[] =
     "  --all-cases          run every case of the scene, one after the other\n"
     "  --set PATH=VALUE     override a scene value (repeatable), e.g.\n"
     "                       --set interactions[0].restitution=0.5\n"
-    "  --threads N          worker threads (default 1); results are bit-identical\n"
-    "                       for any N unless --nondeterministic\n"
+    "  --threads N          worker threads, 1 to " DT_ARG_STRING_OF(DT_MAX_THREADS) " (default 1); results are\n"
+    "                       bit-identical for any N unless --nondeterministic\n"
     "  --nondeterministic   accumulate forces in thread-schedule order\n"
     "  --trace FILE         the trace database (default: SCENE-NAME.db here);\n"
     "                       with --all-cases every case is one run in it\n"
@@ -161,7 +161,7 @@ int dt_cmd_run(int argc, char **argv)
         {"--case", DT_ARG_STRING, &args.case_name, 0},
         {"--all-cases", DT_ARG_FLAG, &args.all_cases, 0},
         {"--set", DT_ARG_LIST, &args.sets, 0},
-        {"--threads", DT_ARG_COUNT, &args.threads, 1},
+        {"--threads", DT_ARG_THREADS, &args.threads, 1},
         {"--nondeterministic", DT_ARG_FLAG, &args.nondeterministic, 0},
         {"--csv", DT_ARG_STRING, &args.csv, 0},
         {"--trace", DT_ARG_STRING, &args.trace, 0},

@@ -61,7 +61,7 @@ int dt_cmd_replay(int argc, char **argv)
     int run = 0, from = 0, to = 0, threads = 0;
     const dt_arg table[] = {
         {"--run", DT_ARG_COUNT, &run, 1}, {"--from", DT_ARG_COUNT, &from, 0},
-        {"--to", DT_ARG_COUNT, &to, 1}, {"--threads", DT_ARG_COUNT, &threads, 1},
+        {"--to", DT_ARG_COUNT, &to, 1}, {"--threads", DT_ARG_THREADS, &threads, 1},
     };
     const char *path = NULL;
     dt_error err = {0};

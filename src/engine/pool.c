@@ -91,13 +91,21 @@ dt_pool *dt_pool_create(int workers)
     pthread_cond_init(&pool->done, NULL);
     if (workers == 1) return pool;
     pool->threads = calloc((size_t)workers, sizeof *pool->threads);
-    if (!pool->threads) { free(pool); return NULL; }
+    if (!pool->threads) {
+        dt_pool_destroy(pool);
+        return NULL;
+    }
     for (int w = 1; w < workers; w++) {
         worker_start *start = malloc(sizeof *start);
-        if (!start) abort();
-        start->pool = pool;
-        start->index = w;
-        if (pthread_create(&pool->threads[w], NULL, worker_main, start) != 0) abort();
+        if (start) *start = (worker_start){pool, w};
+        if (!start || pthread_create(&pool->threads[w], NULL, worker_main, start) != 0) {
+            /* the system refused a thread: stop the w - 1 that run (no task
+            ** was posted, so none reads the count) */
+            free(start);
+            pool->workers = w;
+            dt_pool_destroy(pool);
+            return NULL;
+        }
     }
     return pool;
 }
@@ -105,7 +113,7 @@ dt_pool *dt_pool_create(int workers)
 void dt_pool_destroy(dt_pool *pool)
 {
     if (!pool) return;
-    if (pool->workers > 1) {
+    if (pool->threads) {
         atomic_store(&pool->stopping, true);
         pthread_mutex_lock(&pool->mutex);
         atomic_fetch_add(&pool->generation, 1);

@@ -14,6 +14,8 @@ typedef void (*dt_pool_task)(void *context, int worker, int workers);
 
 typedef struct dt_pool dt_pool;
 
+/* NULL when out of memory or when the system refuses a thread (no thread
+** is left running). */
 dt_pool *dt_pool_create(int workers);
 void dt_pool_destroy(dt_pool *pool);
 int dt_pool_size(const dt_pool *pool);

@@ -204,6 +204,11 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         dt_fail(err, DT_ERR_INPUT, "%s: integrator: unknown integrator", scene_file(scene));
         goto fail;
     }
+    if (world->options.threads > DT_MAX_THREADS) {
+        dt_fail(err, DT_ERR_INPUT, "%d worker threads; expected 1 to %d", world->options.threads,
+                DT_MAX_THREADS);
+        goto fail;
+    }
     if (check_time_step(world, err) || build_params(world, err) ||
         fill_particles(world, err) || fill_walls(world, err))
         goto fail;
@@ -212,7 +217,8 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     world->records = calloc((size_t)world->options.threads, sizeof *world->records);
     world->force_work = calloc((size_t)world->options.threads, sizeof *world->force_work);
     if (!world->pool || !world->worker || !world->records || !world->force_work) {
-        dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads", world->options.threads);
+        dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads: the system refused a thread or "
+                "the memory for them", world->options.threads);
         goto fail;
     }
     /* the rows start split by equal shares of the listed pairs (forces.c);

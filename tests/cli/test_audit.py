@@ -88,8 +88,11 @@ def test_a_row_with_more_contacts_than_a_batch_holds(tmp):
 
 def test_audit_bad_arguments(tmp):
     code, _, err = run("audit", scene("bench-bed.json"), "--threads", "1,x", cwd=tmp, check=False)
-    assert code == 2 and err.strip() == ('demtrace audit: --threads: expected up to 16 whole numbers >= 1 '
-                                         'separated by commas, got "1,x"'), err
+    assert code == 2 and err.strip() == ('demtrace audit: --threads: expected up to 16 whole numbers from 1 to '
+                                         '1024 separated by commas, got "1,x"'), err
+    code, _, err = run("audit", scene("bench-bed.json"), "--threads", "1,1025", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == ('demtrace audit: --threads: expected up to 16 whole numbers from 1 to '
+                                         '1024 separated by commas, got "1,1025"'), err
     code, _, err = run("audit", scene("bench-bed.json"), "--modes", "fast", cwd=tmp, check=False)
     assert code == 2 and err.strip() == 'demtrace audit: --modes: expected det, nondet or det,nondet, got "fast"'
 

@@ -69,8 +69,15 @@ def test_bad_override_path(tmp):
 
 def test_bad_cli_arguments(tmp):
     name = copy_scene(tmp)
-    expect(tmp, ["run", name, "--threads", "x"], 'demtrace run: --threads: expected a whole number >= 1, got "x"')
-    expect(tmp, ["run", name, "--threads", "0"], 'demtrace run: --threads: expected a whole number >= 1, got "0"')
+    expect(tmp, ["run", name, "--threads", "x"],
+           'demtrace run: --threads: expected a whole number from 1 to 1024, got "x"')
+    expect(tmp, ["run", name, "--threads", "0"],
+           'demtrace run: --threads: expected a whole number from 1 to 1024, got "0"')
+    # the pool aborted (exit 134, no message) when the system refused the 100,000 threads
+    expect(tmp, ["run", name, "--threads", "100000"],
+           'demtrace run: --threads: expected a whole number from 1 to 1024, got "100000"')
+    expect(tmp, ["replay", "a.db", "--threads", "1025"],
+           'demtrace replay: --threads: expected a whole number from 1 to 1024, got "1025"')
     expect(tmp, ["run", name, "--colour"], 'demtrace run: unknown option "--colour"; see demtrace run --help')
     expect(tmp, ["run", name, "--set", "novalue"], 'demtrace: --set: expected PATH=VALUE, got "novalue"')
     expect(tmp, ["run", name, "--case", "nope"],
