@@ -324,9 +324,9 @@ static void scene_box(dt_validity *v, const dt_scene *scene)
     v->margin = side + v_max * t + 0.5 * g_max * t * t;
 }
 
-void dt_validity_init(dt_validity *v, const dt_world *world)
+void dt_validity_init(dt_validity *v, const dt_world *world, uint64_t last_step)
 {
-    *v = (dt_validity){.def = world->scene->validity};
+    *v = (dt_validity){.def = world->scene->validity, .last_step = last_step};
     if (v->def.every < 1) v->def.every = 1;
     if (v->def.energy_window < 1) v->def.energy_window = 1;
     scene_box(v, world->scene);
@@ -337,7 +337,7 @@ void dt_validity_init(dt_validity *v, const dt_world *world)
 
 bool dt_validity_due(const dt_validity *v, uint64_t step)
 {
-    return step % (uint64_t)v->def.every == 0;
+    return step % (uint64_t)v->def.every == 0 || step == v->last_step;
 }
 
 int dt_validity_check(dt_validity *v, const dt_world *world, dt_validity_finding found[DT_CHECK_COUNT])

@@ -1,9 +1,10 @@
 /*
 ** Validity checks: has the run stopped meaning anything? (docs/robustness.md)
 **
-** After a step whose index is a multiple of validity.every (default 20) the
-** run loop asks dt_validity_check() for four ratios, each compared with the
-** scene's warn and stop levels (dt_validity_def):
+** After a step whose index is a multiple of validity.every (default 20), and
+** after the run's last step whatever its index, the run loop asks
+** dt_validity_check() for four ratios, each compared with the scene's warn
+** and stop levels (dt_validity_def):
 **
 **   energy_growth  kinetic energy gained beyond what the window's start
 **                  state could give back plus the work of gravity and of
@@ -49,6 +50,7 @@ typedef struct dt_energy_window {
 
 typedef struct dt_validity {
     dt_validity_def def;
+    uint64_t last_step;           /* the run's last step, checked whatever `every` says */
     double box_lo[3], box_hi[3];  /* the scene's box, m */
     double margin;                /* m */
     bool warned[DT_CHECK_COUNT];  /* a warning is recorded once per run */
@@ -60,10 +62,13 @@ typedef struct dt_validity {
 } dt_validity;
 
 /* The box and the energy reference from the world's current state (at step
-** 0, or at the step a resumed run starts from). */
-void dt_validity_init(dt_validity *v, const dt_world *world);
+** 0, or at the step a resumed run starts from); the run ends after
+** last_step. */
+void dt_validity_init(dt_validity *v, const dt_world *world, uint64_t last_step);
 
-/* Whether the checks run after this step. */
+/* Whether the checks run after this step: a multiple of `every`, or the
+** last (a run shorter than `every`, or one whose last interval is short,
+** is checked at its end). */
 bool dt_validity_due(const dt_validity *v, uint64_t step);
 
 /* Checks the world after a step (nothing when the step is not due). Writes the new findings (warnings not

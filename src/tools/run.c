@@ -77,7 +77,7 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
         if (sample(out, &probes, world, err)) return -1;
     }
     dt_run_validity validity;
-    if (dt_run_validity_start(&validity, world, out, err)) return -1;
+    if (dt_run_validity_start(&validity, world, last, out, err)) return -1;
     dt_progress progress;
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
     int rc = 0;

@@ -15,10 +15,11 @@ static int take_checkpoint(dt_run_validity *rv, const dt_world *world, dt_error 
     return 0;
 }
 
-int dt_run_validity_start(dt_run_validity *rv, dt_world *world, const dt_output *out, dt_error *err)
+int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, const dt_output *out,
+                          dt_error *err)
 {
     memset(rv, 0, sizeof *rv);
-    dt_validity_init(&rv->checks, world);
+    dt_validity_init(&rv->checks, world, last_step);
     rv->checkpoints = out->snapshot != NULL;
     rv->good_step = world->step;
     return take_checkpoint(rv, world, err);

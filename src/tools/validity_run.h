@@ -1,10 +1,10 @@
 /*
 ** The run loop's side of the validity checks (docs/robustness.md): after
-** step it asks the engine's checks (engine/validity.h, which run every
-** validity.every steps), writes each finding as an event, and when the run
-** must stop it records a snapshot of the last good state, the last step at
-** which the checks passed, so that `demtrace replay`, resume and bisect can
-** start there.
+** each step it asks the engine's checks (engine/validity.h, which run every
+** validity.every steps and after the run's last step), writes each finding
+** as an event, and when the run must stop it records a snapshot of the last
+** good state, the last step at which the checks passed, so that `demtrace
+** replay`, resume and bisect can start there.
 **
 ** The last good state is rebuilt rather than kept: every CHECKPOINT_EVERY
 ** steps (at a step the checks passed) the world's state is encoded in
@@ -36,7 +36,9 @@ typedef struct dt_run_validity {
 ** replays at most this many steps, once, when a run fails. */
 #define DT_VALIDITY_CHECKPOINT_EVERY 500u
 
-int dt_run_validity_start(dt_run_validity *rv, dt_world *world, const dt_output *out,
+/* The checks of a run that ends after last_step (the checks run there too,
+** whatever validity.every says). */
+int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, const dt_output *out,
                           dt_error *err);
 
 /* After a successful dt_world_step: the checks, their events, and a

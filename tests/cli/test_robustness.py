@@ -64,6 +64,25 @@ def test_energy_blow_up_stops_with_event_and_last_good_snapshot(tmp):
     assert "21 hashes verified, steps 620 to 640 (from the snapshot at step 620)" in out, out
 
 
+def test_a_run_shorter_than_the_interval_is_checked_at_its_end(tmp):
+    # scene A (e = 1) at dt = 0.02 s runs 15 steps, fewer than the checks'
+    # interval (20): its one collision makes 8 % of kinetic energy, and each
+    # sphere moves twice the skin a step; both were found by no check
+    code, out, err = run("run", scene("A-normal-collision.json"), "--case", "hertz-e1", "--set", "time_step=0.02",
+                         "--trace", "a.db", "--quiet", cwd=tmp, check=False)
+    assert code == 1, (code, err)
+    events = rows(os.path.join(tmp, "a.db"), "SELECT step, kind, message FROM events ORDER BY step, rowid")
+    assert events == [
+        (0, "time_step_warning", "time step 0.02 s is 0.833 of the Rayleigh time step 0.0240018 s (above 0.3)"),
+        (15, "energy_growth_warning", "step 15 (t = 0.3 s): kinetic energy 565.248 J, more than the 523.599 J "
+         "available since step 0 (523.599 J kinetic + at most 0 J from the contacts + 0 J of gravity and wall "
+         "work); the time step 0.02 s may be too large for these contacts (warn above 0.02)"),
+        (15, "step_motion", "step 15 (t = 0.3 s): particle 0 moves 0.0207802 m per step (speed 1.03901 m/s x "
+         "time step 0.02 s), 2.078 of the neighbour skin 0.01 m: contacts can be missed (tunnelling) (stop above "
+         "1); last good state: step 0 (snapshot in the trace)"),
+    ], events
+
+
 def test_limits_from_the_command_line_warn_then_stop(tmp):
     shutil.copy(scene("A-normal-collision.json"), os.path.join(tmp, "a.json"))
     limits = 'validity={"overlap": {"warn": 0.01, "stop": 0.04}}'
