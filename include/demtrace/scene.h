@@ -237,6 +237,12 @@ double dt_damping_ratio(double restitution);
 double dt_rayleigh_time_step(double radius, double density,
                              double shear_modulus, double poisson);
 
+/* A solid sphere's mass rho 4/3 pi R^3 (kg) and moment of inertia
+** 0.4 m R^2 (kg m^2): the world's values, which the loader refuses when
+** they or their inverses are not finite. */
+double dt_sphere_mass(double density, double radius);
+double dt_sphere_inertia(double mass, double radius);
+
 const char *dt_convention_name(dt_convention convention);
 const char *dt_integrator_name(dt_integrator_kind integrator);
 const char *dt_model_name(dt_model_kind model);

@@ -136,7 +136,7 @@ static int fill_particles(dt_world *world, dt_error *err)
     for (int k = 0; k < scene->particle_count; k++) {
         const dt_particle_def *d = &scene->particles[k];
         double r = d->radius;
-        double mass = scene->materials[d->material].density * (4.0 / 3.0) * M_PI * r * r * r;
+        double mass = dt_sphere_mass(scene->materials[d->material].density, r);
         p->px[k] = d->position[0]; p->py[k] = d->position[1]; p->pz[k] = d->position[2];
         p->vx[k] = d->velocity[0]; p->vy[k] = d->velocity[1]; p->vz[k] = d->velocity[2];
         if (!d->fixed_rotation) {
@@ -147,7 +147,7 @@ static int fill_particles(dt_world *world, dt_error *err)
         p->radius[k] = r;
         p->mass[k] = mass;
         p->inv_mass[k] = 1.0 / mass;
-        p->inv_inertia[k] = d->fixed_rotation ? 0.0 : 1.0 / (0.4 * mass * r * r);
+        p->inv_inertia[k] = d->fixed_rotation ? 0.0 : 1.0 / dt_sphere_inertia(mass, r);
         p->material[k] = d->material;
     }
     return 0;

@@ -1,6 +1,7 @@
 /*
 ** Material-level formulas shared by the scene loader and the engine
-** (spec: models.md, "Restitution and damping ratio" and "Time step").
+** (spec: models.md, "Restitution and damping ratio" and "Time step"; the
+** sphere's mass and inertia).
 */
 #include <math.h>
 
@@ -18,4 +19,15 @@ double dt_rayleigh_time_step(double radius, double density,
 {
     return M_PI * radius * sqrt(density / shear_modulus) /
            (0.1631 * poisson + 0.8766);
+}
+
+/* The order of the products is the one the golden traces were made with. */
+double dt_sphere_mass(double density, double radius)
+{
+    return density * (4.0 / 3.0) * M_PI * radius * radius * radius;
+}
+
+double dt_sphere_inertia(double mass, double radius)
+{
+    return 0.4 * mass * radius * radius;
 }

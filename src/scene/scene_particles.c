@@ -7,7 +7,9 @@
 ** smallest radius. Imported particles keep the file's order: that order is
 ** part of what makes two runs start identically.
 */
+#include <float.h>
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,6 +26,37 @@ static const char *const generate_keys[] = {
     "count", "material", "radius", "region", "fixed_rotation", NULL};
 static const char *const region_keys[] = {"min", "max", NULL};
 static const char *const file_keys[] = {"file", "material", "fixed_rotation", NULL};
+
+/* The world divides by each sphere's mass and moment of inertia: a radius
+** that makes either (or its inverse) infinite, such as 1e308 m, is refused
+** here with the radii that work at the material's density, instead of
+** failing at step 1 as a time step too large. `got` describes the value.
+** A material without a density is refused later (dt_check_materials_in_use). */
+static int check_mass(const dt_load *l, const char *path, int material, double radius, const char *got)
+{
+    const dt_material *m = &l->scene->materials[material];
+    double mass = dt_sphere_mass(m->density, radius), inertia = dt_sphere_inertia(mass, radius);
+    if (!(m->density > 0) ||
+        (isfinite(mass) && isfinite(1.0 / mass) && isfinite(inertia) && isfinite(1.0 / inertia)))
+        return 0;
+    /* m = rho 4/3 pi R^3 and I = rho 8/15 pi R^5 each in [1 / DBL_MAX, DBL_MAX],
+    ** in logarithms so that a huge density cannot overflow the bounds */
+    double big = log(DBL_MAX), log_m = log(m->density) + log(4.0 / 3.0 * M_PI);
+    double log_i = log(m->density) + log(8.0 / 15.0 * M_PI);
+    double lo = fmax(exp((-big - log_m) / 3), exp((-big - log_i) / 5));
+    double hi = fmin(exp((big - log_m) / 3), exp((big - log_i) / 5));
+    return dt_jfail(&l->c, path, "expected a radius from about %.2g to %.2g m, where the mass and moment of "
+                    "inertia at density %g kg/m^3 are finite and non-zero, got %s", lo, hi, m->density, got);
+}
+
+/* check_mass of the number at obj["radius"], described as the file has it. */
+static int check_radius_mass(const dt_load *l, const json_t *obj, const char *path, int material, double radius)
+{
+    char child[DT_JPATH_MAX], got[128];
+    dt_jpath_key(child, path, "radius");
+    dt_jdescribe(json_object_get(obj, "radius"), got, sizeof got);
+    return check_mass(l, child, material, radius, got);
+}
 
 /* obj["material"] (required) as an index, marked as used by particles. */
 static int particle_material(dt_load *l, const json_t *obj, const char *path,
@@ -55,7 +88,8 @@ static int read_particle(dt_load *l, const json_t *value, const char *path,
         dt_jvec3(c, value, path, "angular_velocity", DT_OPTIONAL,
                  p.angular_velocity) < 0 ||
         dt_jbool(c, value, path, "fixed_rotation", DT_OPTIONAL,
-                 &p.fixed_rotation) < 0)
+                 &p.fixed_rotation) < 0 ||
+        check_radius_mass(l, value, path, p.material, p.radius) < 0)
         return -1;
     const double *w = p.angular_velocity;
     if (p.fixed_rotation && (w[0] != 0 || w[1] != 0 || w[2] != 0)) {
@@ -114,6 +148,7 @@ static int read_generate(dt_load *l, const json_t *section, const char *path)
         particle_material(l, generate, child, &spec->material) < 0 ||
         dt_jnumber(c, generate, child, "radius", DT_REQUIRED, dt_range_above(0),
                    &spec->radius) < 0 ||
+        check_radius_mass(l, generate, child, spec->material, spec->radius) < 0 ||
         read_region(l, generate, child) < 0 ||
         dt_jbool(c, generate, child, "fixed_rotation", DT_OPTIONAL,
                  &spec->fixed_rotation) < 0)
@@ -189,13 +224,16 @@ static int import_file(dt_load *l)
     int status = 0;
     dt_particle_def *list = calloc((size_t)count, sizeof *list);
     if (!list) status = dt_fail(err, DT_ERR_INTERNAL, "out of memory");
-    for (int k = 0; k < count && list; k++) {
+    for (int k = 0; k < count && list && status == 0; k++) {
         memcpy(list[k].position, &xyzr[4 * k], sizeof list[k].position);
         list[k].radius = xyzr[4 * k + 3];
         list[k].material = l->file_material;
         list[k].fixed_rotation = l->file_fixed_rotation;
+        char got[sizeof l->file + 96];
+        snprintf(got, sizeof got, "%g for particle %d of %s", list[k].radius, k, l->file);
+        status = check_mass(l, "particles.file", l->file_material, list[k].radius, got);
     }
-    if (list && dt_scene_append_particles(l->scene, list, count) < 0)
+    if (list && status == 0 && dt_scene_append_particles(l->scene, list, count) < 0)
         status = dt_fail(err, DT_ERR_INTERNAL, "out of memory");
     free(list);
     free(xyzr);

@@ -42,6 +42,26 @@ def test_negative_radius(tmp):
            "c.json: particles[0].radius: expected a number > 0, got -0.005 (set on the command line)")
 
 
+def test_radius_without_a_finite_mass(tmp):
+    # a radius of 1e308 m made an infinite mass, and the run failed at step 1
+    # blaming the time step; the loader now refuses it, in each particle form
+    name = copy_scene(tmp)
+    expected = ("expected a radius from about 3.9e-63 to 7.7e+60 m, where the mass and moment of inertia at "
+                "density 3900 kg/m^3 are finite and non-zero, got")
+    expect(tmp, ["run", name, "--set", "particles[0].radius=1e308"],
+           f"c.json: particles[0].radius: {expected} 1e+308 (set on the command line)")
+    s = json.load(open(scene("C-rolling-slope.json")))
+    s["particles"] = {"generate": {"count": 1, "material": "sphere", "radius": 1e-100,
+                                   "region": {"min": [0, 0, 0], "max": [1, 1, 1]}}}
+    json.dump(s, open(os.path.join(tmp, "g.json"), "w"))
+    expect(tmp, ["run", "g.json"], f"g.json: particles.generate.radius: {expected} 1e-100")
+    with open(os.path.join(tmp, "pos.csv"), "w") as f:
+        f.write("# demtrace positions v1\n0,0,0.01,0.005\n0,0,1,1e61\n")
+    s["particles"] = {"file": "pos.csv", "material": "sphere"}
+    json.dump(s, open(os.path.join(tmp, "f.json"), "w"))
+    expect(tmp, ["run", "f.json"], f"f.json: particles.file: {expected} 1e+61 for particle 1 of pos.csv")
+
+
 def test_missing_material(tmp):
     name = copy_scene(tmp)
     expect(tmp, ["run", name, "--set", "particles[0].material=glass"],
