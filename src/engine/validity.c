@@ -182,7 +182,21 @@ static void describe_energy(const dt_validity *v, const dt_world *world, const m
              w->ref_kinetic, w->ref_stored, w->work, world->dt);
 }
 
-/* The deepest contact relative to its smaller radius; list order breaks ties. */
+/* The contact into m when it is deeper than m's relative to its smaller
+** radius r: overlap > best r, a multiplication; the division only for a
+** new best. */
+static void deepest(measured *m, double overlap, double r, int particle, int other, int wall)
+{
+    if (overlap > m->value * r) *m = (measured){overlap / r, particle, other, wall};
+}
+
+static double smaller_radius(const dt_particles *p, int i, int j)
+{
+    return p->radius[i] < p->radius[j] ? p->radius[i] : p->radius[j];
+}
+
+/* The deepest contact relative to its smaller radius, from the slots the
+** force kernel wrote; list order breaks ties. */
 static void measure_overlap(dt_validity *v, const dt_world *world, const particle_pass *pass,
                             measured *m)
 {
@@ -191,16 +205,32 @@ static void measure_overlap(dt_validity *v, const dt_world *world, const particl
     const dt_particles *p = &world->particles;
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
     *m = (measured){.value = 0.0, .particle = -1, .other = -1, .wall = -1};
-    /* overlap > best r, a multiplication; the division only for a new best */
+    for (int k = 0; k < pp->count; k++)
+        if (pp->touching[k])
+            deepest(m, pp->overlap[k], smaller_radius(p, pp->i[k], pp->j[k]), pp->i[k], pp->j[k], -1);
+    for (int k = 0; k < pw->count; k++)
+        if (pw->touching[k]) deepest(m, pw->overlap[k], p->radius[pw->i[k]], pw->i[k], -1, pw->j[k]);
+}
+
+/* The same from the positions alone (the overlaps the force kernel computes:
+** forces.c), over the listed pairs: in the initial state the kernel has
+** not run yet for an integrator that evaluates before it moves. */
+static void measure_initial_overlap(const dt_world *world, measured *m)
+{
+    const dt_particles *p = &world->particles;
+    const dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    *m = (measured){.value = 0.0, .particle = -1, .other = -1, .wall = -1};
     for (int k = 0; k < pp->count; k++) {
-        if (!pp->touching[k]) continue;
-        double ri = p->radius[pp->i[k]], rj = p->radius[pp->j[k]], r = ri < rj ? ri : rj;
-        if (pp->overlap[k] > m->value * r) *m = (measured){pp->overlap[k] / r, pp->i[k], pp->j[k], -1};
+        int i = pp->i[k], j = pp->j[k];
+        double dx = p->px[j] - p->px[i], dy = p->py[j] - p->py[i], dz = p->pz[j] - p->pz[i];
+        double overlap = p->radius[i] + p->radius[j] - sqrt(dx * dx + dy * dy + dz * dz);
+        deepest(m, overlap, smaller_radius(p, i, j), i, j, -1);
     }
     for (int k = 0; k < pw->count; k++) {
-        if (!pw->touching[k]) continue;
-        double r = p->radius[pw->i[k]];
-        if (pw->overlap[k] > m->value * r) *m = (measured){pw->overlap[k] / r, pw->i[k], -1, pw->j[k]};
+        int i = pw->i[k];
+        double x[3] = {p->px[i], p->py[i], p->pz[i]}, nearest[3];
+        deepest(m, p->radius[i] - dt_wall_nearest_point(&world->walls[pw->j[k]], x, nearest), p->radius[i], i,
+                -1, pw->j[k]);
     }
 }
 
@@ -340,36 +370,54 @@ bool dt_validity_due(const dt_validity *v, uint64_t step)
     return step % (uint64_t)v->def.every == 0 || step == v->last_step;
 }
 
+static bool check_on(const dt_validity *v, int k)
+{
+    return v->def.limits[k].warn > 0.0 || v->def.limits[k].stop > 0.0;
+}
+
+/* Check k's measurement m against its levels: 1 with the finding in f when
+** it is a stop or a warning not given before, else 0. */
+static int judge(dt_validity *v, const dt_world *world, int k, const measured *m, dt_validity_finding *f)
+{
+    const dt_check_limits *limits = &v->def.limits[k];
+    bool stop = limits->stop > 0.0 && m->value > limits->stop;
+    bool warn = !stop && limits->warn > 0.0 && m->value > limits->warn && !v->warned[k];
+    if (!stop && !warn) return 0;
+    if (warn) v->warned[k] = true;
+    *f = (dt_validity_finding){.check = (dt_check_kind)k, .stop = stop, .value = m->value,
+                               .limit = stop ? limits->stop : limits->warn,
+                               .particle = m->particle, .other = m->other, .wall = m->wall};
+    char what[560];
+    checks[k].describe(v, world, m, what, sizeof what);
+    snprintf(f->message, sizeof f->message, "step %llu (t = %.9g s): %s (%s above %g)",
+             (unsigned long long)world->step, dt_world_time(world), what, stop ? "stop" : "warn", f->limit);
+    return 1;
+}
+
 int dt_validity_check(dt_validity *v, const dt_world *world, dt_validity_finding found[DT_CHECK_COUNT])
 {
     int count = 0;
     if (!dt_validity_due(v, world->step)) return 0;
     bool any = false;
-    for (int k = 0; k < DT_CHECK_COUNT; k++)
-        any |= v->def.limits[k].warn > 0.0 || v->def.limits[k].stop > 0.0;
+    for (int k = 0; k < DT_CHECK_COUNT; k++) any |= check_on(v, k);
     if (!any) return 0;
     particle_pass pass;
     particle_pass_run(v, &world->particles, &pass);
     for (int k = 0; k < DT_CHECK_COUNT; k++) {
-        const dt_check_limits *limits = &v->def.limits[k];
-        if (limits->warn <= 0.0 && limits->stop <= 0.0) continue;
+        if (!check_on(v, k)) continue;
         measured m;
         checks[k].measure(v, world, &pass, &m);
-        bool stop = limits->stop > 0.0 && m.value > limits->stop;
-        bool warn = !stop && limits->warn > 0.0 && m.value > limits->warn && !v->warned[k];
-        if (!stop && !warn) continue;
-        if (warn) v->warned[k] = true;
-        dt_validity_finding *f = &found[count++];
-        *f = (dt_validity_finding){.check = (dt_check_kind)k, .stop = stop, .value = m.value,
-                                   .limit = stop ? limits->stop : limits->warn,
-                                   .particle = m.particle, .other = m.other, .wall = m.wall};
-        char what[560];
-        checks[k].describe(v, world, &m, what, sizeof what);
-        snprintf(f->message, sizeof f->message, "step %llu (t = %.9g s): %s (%s above %g)",
-                 (unsigned long long)world->step, dt_world_time(world), what,
-                 stop ? "stop" : "warn", f->limit);
+        count += judge(v, world, k, &m, &found[count]);
     }
     return count;
+}
+
+int dt_validity_check_start(dt_validity *v, const dt_world *world, dt_validity_finding found[DT_CHECK_COUNT])
+{
+    if (!check_on(v, DT_CHECK_OVERLAP)) return 0;
+    measured m;
+    measure_initial_overlap(world, &m);
+    return judge(v, world, DT_CHECK_OVERLAP, &m, &found[0]);
 }
 
 void dt_validity_event_kind(const dt_validity_finding *f, char *out, int size)

@@ -77,6 +77,14 @@ bool dt_validity_due(const dt_validity *v, uint64_t step);
 int dt_validity_check(dt_validity *v, const dt_world *world,
                       dt_validity_finding found[DT_CHECK_COUNT]);
 
+/* The initial state's overlap check (the other checks measure change, or
+** a speed the first check will see): a sphere set up inside a wall or
+** another sphere is reported at step 0, as a warning or a stop by the
+** overlap levels, rather than after the contact has thrown it out. Writes
+** at most one finding; returns the count. */
+int dt_validity_check_start(dt_validity *v, const dt_world *world,
+                            dt_validity_finding found[DT_CHECK_COUNT]);
+
 /* The event kind of a finding: the check's name, with "_warning" appended
 ** for a warning ("overlap", "overlap_warning"). */
 void dt_validity_event_kind(const dt_validity_finding *f, char *out, int size);

@@ -77,12 +77,11 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
         if (sample(out, &probes, world, err)) return -1;
     }
     dt_run_validity validity;
-    if (dt_run_validity_start(&validity, world, last, out, err)) return -1;
+    int rc = dt_run_validity_start(&validity, world, last, out, err);
     dt_progress progress;
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
-    int rc = 0;
     uint64_t settled = world->scene->drawdown.present ? dt_drawdown_settled_step(world) : 0;
-    while (world->step < last) {
+    while (rc == 0 && world->step < last) {
         if (dt_world_step(world, err)) { rc = -1; break; }
         if (dt_run_validity_after_step(&validity, world, out, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }

@@ -15,20 +15,10 @@ static int take_checkpoint(dt_run_validity *rv, const dt_world *world, dt_error 
     return 0;
 }
 
-int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, const dt_output *out,
-                          dt_error *err)
+/* The findings in order: each warning an event; a stop the run's error. */
+static int report(dt_run_validity *rv, const dt_world *world, dt_output *out, const dt_validity_finding *found,
+                  int count, dt_error *err)
 {
-    memset(rv, 0, sizeof *rv);
-    dt_validity_init(&rv->checks, world, last_step);
-    rv->checkpoints = out->snapshot != NULL;
-    rv->good_step = world->step;
-    return take_checkpoint(rv, world, err);
-}
-
-int dt_run_validity_after_step(dt_run_validity *rv, dt_world *world, dt_output *out, dt_error *err)
-{
-    dt_validity_finding found[DT_CHECK_COUNT];
-    int count = dt_validity_check(&rv->checks, world, found);
     for (int k = 0; k < count; k++) {
         const dt_validity_finding *f = &found[k];
         if (f->stop) {
@@ -39,6 +29,29 @@ int dt_run_validity_after_step(dt_run_validity *rv, dt_world *world, dt_output *
         dt_validity_event_kind(f, kind, sizeof kind);
         if (out->event && out->event(out->self, world, kind, f->message, err)) return -1;
     }
+    return 0;
+}
+
+int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, dt_output *out,
+                          dt_error *err)
+{
+    memset(rv, 0, sizeof *rv);
+    dt_validity_init(&rv->checks, world, last_step);
+    rv->checkpoints = out->snapshot != NULL;
+    rv->good_step = world->step;
+    if (world->step == 0) {
+        dt_validity_finding found[DT_CHECK_COUNT];
+        int count = dt_validity_check_start(&rv->checks, world, found);
+        if (report(rv, world, out, found, count, err)) return -1;
+    }
+    return take_checkpoint(rv, world, err);
+}
+
+int dt_run_validity_after_step(dt_run_validity *rv, dt_world *world, dt_output *out, dt_error *err)
+{
+    dt_validity_finding found[DT_CHECK_COUNT];
+    int count = dt_validity_check(&rv->checks, world, found);
+    if (report(rv, world, out, found, count, err)) return -1;
     if (!dt_validity_due(&rv->checks, world->step)) return 0;
     rv->good_step = world->step;
     if (world->step - rv->checkpoint_step >= DT_VALIDITY_CHECKPOINT_EVERY)

@@ -37,8 +37,11 @@ typedef struct dt_run_validity {
 #define DT_VALIDITY_CHECKPOINT_EVERY 500u
 
 /* The checks of a run that ends after last_step (the checks run there too,
-** whatever validity.every says). */
-int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, const dt_output *out,
+** whatever validity.every says). A run that starts at step 0 has its
+** initial overlap checked: a warning is an event; -1 with err
+** (DT_ERR_NUMERIC) when the run must stop before its first step, which
+** then fails through dt_run_validity_failed like any stop. */
+int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, dt_output *out,
                           dt_error *err);
 
 /* After a successful dt_world_step: the checks, their events, and a

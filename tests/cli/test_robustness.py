@@ -83,6 +83,30 @@ def test_a_run_shorter_than_the_interval_is_checked_at_its_end(tmp):
     ], events
 
 
+def test_a_sphere_set_up_inside_a_wall_is_reported_at_the_start(tmp):
+    # scene C's sphere (R 5 mm) with its centre 1 mm above the plane: 80 %
+    # inside; the contact threw it out before the first check and nothing was
+    # reported. The initial state's overlap check stops the run at step 0,
+    # whether or not the integrator has evaluated forces by then
+    message = ("step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by 0.004 m, 0.8 of the smaller radius "
+               "0.005 m (stop above 0.5)")
+    for integrator in ["velocity_verlet", "symplectic_euler", "explicit_euler"]:
+        code, out, err = run("run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.001]",
+                             "--set", f"integrator={integrator}", "--trace", "c.db", "--force", "--quiet", cwd=tmp,
+                             check=False)
+        assert code == 1 and err.strip().splitlines()[-1] == message, (integrator, code, err)
+        db = os.path.join(tmp, "c.db")
+        assert rows(db, "SELECT step, kind, message FROM events") == [(0, "overlap", message)], integrator
+        assert rows(db, "SELECT status FROM runs") == [("failed: " + message,)]
+        assert rows(db, "SELECT max(step) FROM steps") == [(0,)]
+    # 20 % inside: a warning at step 0, and the run goes on
+    code, out, err = run("run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.004]",
+                         "--steps", "10", "--trace", "c.db", "--force", "--quiet", cwd=tmp)
+    assert rows(os.path.join(tmp, "c.db"), "SELECT step, kind, message FROM events") == [
+        (0, "overlap_warning", "step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by 0.001 m, 0.2 of the "
+         "smaller radius 0.005 m (warn above 0.1)")]
+
+
 def test_limits_from_the_command_line_warn_then_stop(tmp):
     shutil.copy(scene("A-normal-collision.json"), os.path.join(tmp, "a.json"))
     limits = 'validity={"overlap": {"warn": 0.01, "stop": 0.04}}'

@@ -471,7 +471,9 @@ static void sphere_on_plate_edge_and_corner(void)
         dt_scene_free(&scene);
     }
     /* a centre exactly on the edge line: the plate's -normal is the contact
-    ** normal and the overlap is the whole radius, twice the stop level */
+    ** normal and the overlap is the whole radius, twice the stop level: the
+    ** initial state's check stops the run before its first step (so there
+    ** is no last good state to rebuild) */
     dt_scene scene;
     plate_scene(&scene, (const double[3]){0.5, 0.0, 0.0});
     capture c;
@@ -479,9 +481,10 @@ static void sphere_on_plate_edge_and_corner(void)
     dt_scene_free(&scene);
     int e = find_event(&c, "overlap");
     dt_test_report("centre on the edge: %s", e >= 0 ? c.message[e] : "no event");
-    CHECK(c.rc == -1 && e == c.events - 1 && c.event_step[e] == 1);
-    CHECK(strstr(c.message[e], "particle 0 and wall 0 (plate) overlap by") != NULL);
-    CHECK(c.snapshot && c.snapshot_step == 0);
+    CHECK(c.rc == -1 && e == 0 && c.events == 1 && c.event_step[e] == 0 && c.last_step == 0);
+    CHECK_STR(c.message[e], "step 0 (t = 0 s): particle 0 and wall 0 (plate) overlap by 0.1 m, 1 of the smaller "
+                            "radius 0.1 m (stop above 0.5)");
+    CHECK(!c.snapshot);
 }
 
 /* ---- impacts fast enough to tunnel --------------------------------------- */
@@ -568,7 +571,10 @@ static void explosion_leaves_the_domain(void)
     dt_scene_free(&scene);
     for (int k = 0; k < c.events; k++) dt_test_report("%s @%llu: %.200s", c.kind[k],
                                                       (unsigned long long)c.event_step[k], c.message[k]);
-    CHECK(find_event(&c, "overlap_warning") == 0 && c.event_step[0] == 1);
+    /* the setup error is reported in the initial state */
+    CHECK(find_event(&c, "overlap_warning") == 0 && c.event_step[0] == 0);
+    CHECK_STR(c.message[0], "step 0 (t = 0 s): particles 0 and 1 overlap by 0.2 m, 0.4 of the smaller radius 0.5 m "
+                            "(warn above 0.1)");
     CHECK(find_event(&c, "energy_growth") < 0 && find_event(&c, "energy_growth_warning") < 0);
     int e = find_event(&c, "domain");
     CHECK(c.rc == -1 && e == c.events - 1);
