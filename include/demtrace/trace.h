@@ -104,6 +104,9 @@ typedef struct dt_trace_run_info {
 
 int dt_trace_run_info_read(dt_trace *trace, int64_t run, dt_trace_run_info *out, dt_error *err);
 void dt_trace_run_info_free(dt_trace_run_info *info);
+/* The last step the trace recorded of the run (a hash or a snapshot; 0 when
+** neither): the run never computed the steps after it. */
+uint64_t dt_trace_run_last_step(const dt_trace_run_info *info);
 
 typedef struct dt_step_hash {
     uint64_t step;
@@ -151,7 +154,9 @@ int dt_trace_load_scene(dt_trace *trace, const dt_trace_run_info *info, dt_scene
                         dt_error *err);
 
 /* The world of a run at exactly `step`: its snapshot at or before `step`
-** restored, then stepped forward. The scene is `scene`, or (NULL) loaded
+** restored, then stepped forward. A step after the run's last recorded one
+** is refused (DT_ERR_INPUT): it would be a state the run never had. The
+** scene is `scene`, or (NULL) loaded
 ** from the trace into *loaded, which the world points at: destroy the world,
 ** then dt_scene_free(loaded). */
 dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,

@@ -44,9 +44,7 @@ void dt_rerun_close(dt_rerun *r)
 
 uint64_t dt_rerun_last_step(const dt_rerun *r)
 {
-    uint64_t last = r->info.hash_rows ? r->info.last_hash_step : 0;
-    if (r->info.snapshot_rows && r->info.last_snapshot_step > last) last = r->info.last_snapshot_step;
-    return last;
+    return dt_trace_run_last_step(&r->info);
 }
 
 static int restore(dt_rerun *r, uint64_t step, dt_error *err)

@@ -150,6 +150,14 @@ dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const d
         dt_rebuilt_free(&r);
         return NULL;
     }
+    uint64_t last = dt_trace_run_last_step(&r.info);
+    if (step > last) {
+        dt_fail(err, DT_ERR_INPUT, "%s: run %lld: step %llu is after the last recorded step %llu; expected a step "
+                "from 0 to %llu", trace->store.path, (long long)r.info.id, (unsigned long long)step,
+                (unsigned long long)last, (unsigned long long)last);
+        dt_rebuilt_free(&r);
+        return NULL;
+    }
     while (r.world->step < step)
         if (dt_world_step(r.world, err)) {
             dt_error_prefix(err, "%s: run %lld: ", trace->store.path, (long long)r.info.id);

@@ -184,6 +184,13 @@ int dt_trace_run_info_read(dt_trace *trace, int64_t run, dt_trace_run_info *out,
     return dt_store_read_run(&trace->store, run, out, err);
 }
 
+uint64_t dt_trace_run_last_step(const dt_trace_run_info *info)
+{
+    uint64_t last = info->hash_rows ? info->last_hash_step : 0;
+    if (info->snapshot_rows && info->last_snapshot_step > last) last = info->last_snapshot_step;
+    return last;
+}
+
 void dt_trace_run_info_free(dt_trace_run_info *info)
 {
     char *texts[] = {info->scene_source, info->scene_text, info->build_version,

@@ -7,7 +7,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene, summary  # noqa: E402
+from clitest import SOURCE, main, report, run, scene, summary  # noqa: E402
 
 
 def test_kpi_of_a_trace_step_equals_the_run(tmp):
@@ -49,6 +49,10 @@ def test_kpi_bad_input(tmp):
     assert code == 2 and err.strip().startswith("missing.csv"), err
     code, _, err = run("kpi", "x.db", cwd=tmp, check=False)
     assert code == 2 and err.strip() == "demtrace kpi: --step: expected the step to measure; see demtrace kpi --help"
+    golden_d = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
+    code, out, err = run("kpi", golden_d, "--step", "40001", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == (f"{golden_d}: run 1: step 40001 is after the last recorded "
+                                                       "step 40000; expected a step from 0 to 40000"), err
 
 
 if __name__ == "__main__":

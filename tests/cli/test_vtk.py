@@ -121,6 +121,16 @@ def test_errors(tmp):
     assert rc == 2 and err.strip() == f"{blocker}: cannot create the folder: a file of that name exists", err
     rc, _, err = run("export", GOLDEN_D, "--step", "0", "--vtk", os.path.join(tmp, "no", "a.vtu"), check=False)
     assert rc == 2 and err.strip() == f"{tmp}/no/a.vtu: cannot create: No such file or directory", err
+    # a step after the run's end was simulated from the last snapshot: a
+    # state the run never had, written as if it were recorded
+    golden_a = os.path.join(clitest.SOURCE, "golden", "A-normal-collision-hertz-e0.1.db")
+    csv_path = os.path.join(tmp, "a.csv")
+    rc, _, err = run("export", golden_a, "--step", "999999", "--output", csv_path, check=False)
+    assert rc == 2 and err.strip() == (f"{golden_a}: run 1: step 999999 is after the last recorded step 2000; "
+                                       "expected a step from 0 to 2000"), err
+    assert not os.path.exists(csv_path)
+    run("export", golden_a, "--step", "2000", "--output", csv_path)
+    assert len(read_csv(csv_path)["id"]) == 2
 
 
 if __name__ == "__main__":
