@@ -79,28 +79,33 @@ static void measure_all(const dt_drawdown_def *def, const dt_state_view *view, c
     if (image) print_images(def, view);
 }
 
+/* The run's scene is read first: a trace of another scene is refused before
+** anything is re-executed, naming the run by its id (--run 0 is the last). */
 static int from_trace(const char *path, const kpi_args *args, dt_error *err)
 {
     dt_trace *trace = dt_trace_open(path, err);
     if (!trace) return -1;
-    dt_scene loaded;
-    dt_scene_init(&loaded);
-    dt_world *world = dt_trace_world_at(trace, args->run, (uint64_t)args->step, NULL, &loaded, err);
-    int rc = -1;
+    dt_trace_run_info info = {0};
+    dt_scene scene, unused;
+    dt_scene_init(&scene);
+    dt_scene_init(&unused);
+    int rc = dt_trace_run_info_read(trace, args->run, &info, err);
+    if (rc == 0) rc = dt_trace_load_scene(trace, &info, &scene, err);
+    if (rc == 0 && !scene.drawdown.present)
+        rc = dt_fail(err, DT_ERR_INPUT, "%s: run %lld: scene \"%s\" is not a draw-down; expected a trace of scene D",
+                     path, (long long)info.id, scene.name);
+    dt_world *world = rc == 0 ? dt_trace_world_at(trace, info.id, (uint64_t)args->step, &scene, &unused, err) : NULL;
     if (world) {
-        const dt_scene *scene = dt_world_scene(world);
-        if (!scene->drawdown.present) {
-            dt_fail(err, DT_ERR_INPUT, "%s: run %d: scene \"%s\" is not a draw-down; expected a trace of scene D",
-                    path, args->run, scene->name);
-        } else {
-            printf("%s, step %d (t = %.6g s):\n", path, args->step, dt_world_time(world));
-            dt_state_view view = dt_world_state_view(world);
-            measure_all(&scene->drawdown, &view, world, args->step, dt_world_time(world), args->image);
-            rc = 0;
-        }
+        printf("%s, step %d (t = %.6g s):\n", path, args->step, dt_world_time(world));
+        dt_state_view view = dt_world_state_view(world);
+        measure_all(&scene.drawdown, &view, world, args->step, dt_world_time(world), args->image);
         dt_world_destroy(world);
+    } else {
+        rc = -1;
     }
-    dt_scene_free(&loaded);
+    dt_scene_free(&unused);
+    dt_scene_free(&scene);
+    dt_trace_run_info_free(&info);
     dt_trace_close(trace);
     return rc;
 }

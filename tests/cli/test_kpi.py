@@ -49,6 +49,11 @@ def test_kpi_bad_input(tmp):
     assert code == 2 and err.strip().startswith("missing.csv"), err
     code, _, err = run("kpi", "x.db", cwd=tmp, check=False)
     assert code == 2 and err.strip() == "demtrace kpi: --step: expected the step to measure; see demtrace kpi --help"
+    # runs are numbered from 1: the message said "run 0" (the default --run)
+    golden_a = os.path.join(SOURCE, "golden", "A-normal-collision-hertz-e0.1.db")
+    code, out, err = run("kpi", golden_a, "--step", "10", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == (f'{golden_a}: run 1: scene "A-normal-collision" is not a '
+                                                       'draw-down; expected a trace of scene D'), err
     golden_d = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
     code, out, err = run("kpi", golden_d, "--step", "40001", cwd=tmp, check=False)
     assert code == 2 and out == "" and err.strip() == (f"{golden_d}: run 1: step 40001 is after the last recorded "
