@@ -1,7 +1,7 @@
 /*
 ** demtrace convert: a material/interaction card from one convention to
-** another, with the explanation of each change on stdout
-** (include/demtrace/convert.h).
+** another, with the explanation of each change on stderr and the card on
+** stdout or in a file (include/demtrace/convert.h).
 */
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -21,10 +21,11 @@ const char dt_cmd_convert_usage[] =
     "liggghts) to another so that the forces agree: the damping ratios are scaled\n"
     "by c_from / c_to and written explicitly. Prints what changed and why, and\n"
     "what no parameter can carry across (the clamp, the Coulomb and rolling\n"
-    "limits). Writes the card to FILE, or to stdout after the explanation.\n"
+    "limits) on stderr. Writes the card to FILE, or alone to stdout.\n"
     "\n"
     "example:\n"
-    "  demtrace convert card.json --from edem --to pfc --output card-pfc.json\n";
+    "  demtrace convert card.json --from edem --to pfc --output card-pfc.json\n"
+    "  demtrace convert card.json --from edem --to pfc > card-pfc.json\n";
 
 static int convention_arg(const char *option, const char *value, dt_convention *out)
 {
@@ -70,7 +71,8 @@ int dt_cmd_convert(int argc, char **argv)
         }
     }
     if (rc == 0) {
-        fputs(why, stdout);
+        /* stdout is the card alone, so that `> card.json` is JSON */
+        fputs(why, stderr);
         if (!output) {
             fputs(card, stdout);
         } else {

@@ -28,9 +28,20 @@ def scene_a_card(tmp, restitution):
 
 
 def convert(tmp, card, source, target, name):
+    """The card written to `name` and the explanation (stderr)."""
     out = os.path.join(tmp, name)
-    _, stdout, _ = run("convert", card, "--from", source, "--to", target, "--output", out)
-    return json.load(open(out)), stdout
+    _, stdout, stderr = run("convert", card, "--from", source, "--to", target, "--output", out)
+    assert stdout == f"wrote {out}\n", stdout
+    return json.load(open(out)), stderr
+
+
+def test_convert_to_stdout_is_the_card_alone(tmp):
+    # the explanation came first on stdout, so `> card.json` was not JSON
+    card = scene_a_card(tmp, 0.1)
+    _, stdout, stderr = run("convert", card, "--from", "edem", "--to", "pfc")
+    written, _ = convert(tmp, card, "edem", "pfc", "pfc.json")
+    assert json.loads(stdout) == written, stdout
+    assert "beta_n: 0.591155 (beta(e), edem, c = sqrt(5/6)) -> 0.539648 (pfc, c = 1)" in stderr, stderr
 
 
 def test_convert_round_trip(tmp):
