@@ -32,8 +32,10 @@ const char *dt_peer_name(dt_peer_code code);
 int dt_peer_from_name(const char *name);
 
 /* Write DIR/in.deck, DIR/data.txt (and for LIGGGHTS one DIR/WALL.stl per
-** rectangle). DIR must exist. The deck runs with the working directory
-** DIR: `liggghts -in in.deck` or `lmp -in in.deck`. */
+** rectangle). DIR is created (its parent must exist) once the scene has
+** passed every check, so a refused scene leaves no folder. The deck runs
+** with the working directory DIR: `liggghts -in in.deck` or `lmp -in
+** in.deck`. */
 int dt_deck_write(const dt_scene *scene, dt_peer_code code, const char *dir, dt_error *err);
 
 #endif

@@ -7,10 +7,7 @@
 #include "demtrace/deck.h"
 #include "demtrace/scene.h"
 
-#include <errno.h>
 #include <stdio.h>
-#include <string.h>
-#include <sys/stat.h>
 
 const char dt_cmd_deck_usage[] =
     "usage: demtrace deck SCENE.json --code liggghts|lammps --output DIR [--case NAME] [--set PATH=VALUE]...\n"
@@ -51,10 +48,6 @@ int dt_cmd_deck(int argc, char **argv)
     }
     dt_override_set overrides;
     if (dt_parse_overrides(&sets, &overrides, &err)) return dt_cli_report("deck", &err);
-    if (mkdir(output, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "demtrace deck: %s: cannot create: %s\n", output, strerror(errno));
-        return 2;
-    }
     dt_scene scene;
     dt_scene_init(&scene);
     int rc = dt_scene_load(positional[0], overrides.items, overrides.count, case_name, &scene, &err);

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static const char *const peer_names[DT_PEER_COUNT] = {"liggghts", "lammps"};
 
@@ -330,6 +331,9 @@ int dt_deck_write(const dt_scene *scene, dt_peer_code code, const char *dir, dt_
     if (rc == 0) rc = check_scene(scene, err);
     if (rc == 0) rc = assign_types(d, err);
     if (rc == 0 && dialect->check) rc = dialect->check(d, err);
+    /* only now, so that a refused scene leaves no folder behind */
+    if (rc == 0 && mkdir(dir, 0777) != 0 && errno != EEXIST)
+        rc = dt_fail(err, DT_ERR_IO, "%s: cannot create: %s", dir, strerror(errno));
     if (rc == 0) rc = write_data(d, err);
     build_timeline(d);
     char path[1024];

@@ -233,6 +233,10 @@ def test_deck_refusals(tmp):
     for args, message in cases:
         status, _, stderr = run("deck", *args, "--output", out, check=False)
         assert status == 2 and stderr.strip() == message, (status, stderr)
+        assert not os.path.exists(out), f"a refused deck left {out}"  # it left an empty folder
+    status, _, stderr = run("deck", a, "--set", "time_step=x", "--code", "liggghts", "--output", out, check=False)
+    assert status == 2 and stderr.strip() == f'{a}: time_step: expected a number > 0, got a string "x" (set on the ' \
+        'command line)' and not os.path.exists(out), stderr
 
 
 DUMP_HEAD = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n" \
