@@ -38,7 +38,8 @@ const char dt_cmd_run_usage[] =
     "  --csv FILE           also write the KPI series as CSV (with --all-cases the\n"
     "                       case name is inserted before the extension)\n"
     "  --steps N            stop after N steps (default: the scene's duration)\n"
-    "  --quiet              no progress line\n"
+    "  --quiet              no progress line, final KPIs or closing line; warnings\n"
+    "                       and errors still go to stderr\n"
     "  --perturb S:P:F      debug: flip the last bit of particle P's field F (x y z vx vy\n"
     "                       vz wx wy wz) after step S, to test bisect (docs/bisect.md)\n"
     "\n"
@@ -105,7 +106,10 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     }
     dt_output_fan fan = {.count = 0};
     dt_output summary = dt_summary_output();
-    if (!args->quiet) fan.outputs[fan.count++] = &summary;
+    /* --quiet hides what informs (the progress line, the final KPIs, the
+    ** closing line), never a warning: the events still reach stderr */
+    if (args->quiet) summary.final_kpi = NULL;
+    fan.outputs[fan.count++] = &summary;
     dt_output csv_out, trace_out;
     dt_csv_output *csv = NULL;
     dt_trace_output *trace = NULL;

@@ -107,6 +107,19 @@ def test_a_sphere_set_up_inside_a_wall_is_reported_at_the_start(tmp):
          "smaller radius 0.005 m (warn above 0.1)")]
 
 
+def test_quiet_hides_the_summary_not_the_warnings(tmp):
+    # --quiet dropped the events with the summary: a warning went unseen
+    # unless one opened the trace
+    args = ["run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.004]", "--steps", "10",
+            "--no-trace"]
+    warning = ("demtrace: step 0: overlap_warning: step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by "
+               "0.001 m, 0.2 of the smaller radius 0.005 m (warn above 0.1)")
+    _, out, err = run(*args, "--quiet", cwd=tmp)
+    assert out == "" and err.strip() == warning, (out, err)
+    _, out, err = run(*args, cwd=tmp)
+    assert out.startswith("C-rolling-slope / mu_r0: 10 steps") and err.strip() == warning, (out, err)
+
+
 def test_limits_from_the_command_line_warn_then_stop(tmp):
     shutil.copy(scene("A-normal-collision.json"), os.path.join(tmp, "a.json"))
     limits = 'validity={"overlap": {"warn": 0.01, "stop": 0.04}}'
