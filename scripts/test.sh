@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: builds demtrace with -Werror, runs every test with
-# meson, then the unit tests again under ASan+UBSan, and prints one closing
-# line "N passed, N failed" adding up all test binaries.
+# meson, then the unit tests again under ASan+UBSan (float-cast-overflow
+# included), and prints one closing line "N passed, N failed" adding up all
+# test binaries.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh || exit 1
@@ -16,8 +17,16 @@ meson test -C "$build" --num-processes 2 --print-errorlogs >"$build/test-summary
 tail -n 12 "$build/test-summary.txt"
 
 if [ "${DT_SKIP_ASAN:-0}" != 1 ]; then
-    [ -d "$asan" ] || meson setup "$asan" -Dwerror=true -Db_sanitize=address,undefined \
-        -Db_lundef=false -Dbuildtype=debugoptimized >/dev/null || fail_setup "asan setup failed"
+    # float-cast-overflow is not part of "undefined" in GCC: a double too
+    # large for the int it is converted to (a cell index) must fail here.
+    # A folder set up before the option existed is reconfigured.
+    asan_options=(-Dwerror=true -Db_sanitize=address,undefined -Dc_args=-fsanitize=float-cast-overflow
+                  -Db_lundef=false -Dbuildtype=debugoptimized)
+    if [ -d "$asan" ]; then
+        meson configure "$asan" "${asan_options[@]}" >/dev/null || fail_setup "asan configure failed"
+    else
+        meson setup "$asan" "${asan_options[@]}" >/dev/null || fail_setup "asan setup failed"
+    fi
     ninja -C "$asan" >/dev/null || { ninja -C "$asan"; fail_setup "asan build failed"; }
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     meson test -C "$asan" --suite unit --num-processes 2 --print-errorlogs \
