@@ -7,7 +7,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import SOURCE, main, report, run, scene, summary  # noqa: E402
+from clitest import main, report, run, scene, summary  # noqa: E402
 
 
 def test_kpi_of_a_trace_step_equals_the_run(tmp):
@@ -50,14 +50,15 @@ def test_kpi_bad_input(tmp):
     code, _, err = run("kpi", "x.db", cwd=tmp, check=False)
     assert code == 2 and err.strip() == "demtrace kpi: --step: expected the step to measure; see demtrace kpi --help"
     # runs are numbered from 1: the message said "run 0" (the default --run)
-    golden_a = os.path.join(SOURCE, "golden", "A-normal-collision-hertz-e0.1.db")
-    code, out, err = run("kpi", golden_a, "--step", "10", cwd=tmp, check=False)
-    assert code == 2 and out == "" and err.strip() == (f'{golden_a}: run 1: scene "A-normal-collision" is not a '
+    run("run", scene("A-normal-collision.json"), "--steps", "10", "--trace", "a.db", "--quiet", cwd=tmp)
+    code, out, err = run("kpi", "a.db", "--step", "10", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == ('a.db: run 1: scene "A-normal-collision" is not a '
                                                        'draw-down; expected a trace of scene D'), err
-    golden_d = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
-    code, out, err = run("kpi", golden_d, "--step", "40001", cwd=tmp, check=False)
-    assert code == 2 and out == "" and err.strip() == (f"{golden_d}: run 1: step 40001 is after the last recorded "
-                                                       "step 40000; expected a step from 0 to 40000"), err
+    # a step after the run's end was re-executed past it and measured
+    run("run", scene("D-drawdown-reduced.json"), "--steps", "5", "--trace", "d.db", "--quiet", cwd=tmp)
+    code, out, err = run("kpi", "d.db", "--step", "6", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == ("d.db: run 1: step 6 is after the last recorded step 5; "
+                                                       "expected a step from 0 to 5"), err
 
 
 if __name__ == "__main__":

@@ -65,11 +65,11 @@ def test_energy_blow_up_stops_with_event_and_last_good_snapshot(tmp):
 
 
 def test_a_run_shorter_than_the_interval_is_checked_at_its_end(tmp):
-    # scene A (e = 1) at dt = 0.02 s runs 15 steps, fewer than the checks'
-    # interval (20): its one collision makes 8 % of kinetic energy, and each
-    # sphere moves twice the skin a step; both were found by no check
+    # scene A (e = 1) over 0.3 s at dt = 0.02 s runs 15 steps, fewer than the
+    # checks' interval (20): its one collision makes 8 % of kinetic energy,
+    # and each sphere moves twice the skin a step; both were found by no check
     code, out, err = run("run", scene("A-normal-collision.json"), "--case", "hertz-e1", "--set", "time_step=0.02",
-                         "--trace", "a.db", "--quiet", cwd=tmp, check=False)
+                         "--set", "duration=0.3", "--trace", "a.db", "--quiet", cwd=tmp, check=False)
     assert code == 1, (code, err)
     events = rows(os.path.join(tmp, "a.db"), "SELECT step, kind, message FROM events ORDER BY step, rowid")
     assert events == [

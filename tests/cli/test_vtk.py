@@ -123,13 +123,13 @@ def test_errors(tmp):
     assert rc == 2 and err.strip() == f"{tmp}/no/a.vtu: cannot create: No such file or directory", err
     # a step after the run's end was simulated from the last snapshot: a
     # state the run never had, written as if it were recorded
-    golden_a = os.path.join(clitest.SOURCE, "golden", "A-normal-collision-hertz-e0.1.db")
-    csv_path = os.path.join(tmp, "a.csv")
-    rc, _, err = run("export", golden_a, "--step", "999999", "--output", csv_path, check=False)
-    assert rc == 2 and err.strip() == (f"{golden_a}: run 1: step 999999 is after the last recorded step 2000; "
-                                       "expected a step from 0 to 2000"), err
+    trace, csv_path = os.path.join(tmp, "a.db"), os.path.join(tmp, "a.csv")
+    run("run", scene("A-normal-collision.json"), "--steps", "300", "--trace", trace, "--quiet")
+    rc, _, err = run("export", trace, "--step", "999999", "--output", csv_path, check=False)
+    assert rc == 2 and err.strip() == (f"{trace}: run 1: step 999999 is after the last recorded step 300; "
+                                       "expected a step from 0 to 300"), err
     assert not os.path.exists(csv_path)
-    run("export", golden_a, "--step", "2000", "--output", csv_path)
+    run("export", trace, "--step", "300", "--output", csv_path)
     assert len(read_csv(csv_path)["id"]) == 2
 
 
