@@ -26,8 +26,8 @@ const char dt_cmd_run_usage[] =
     "  --all-cases          run every case of the scene, one after the other\n"
     "  --set PATH=VALUE     override a scene value (repeatable), e.g.\n"
     "                       --set interactions[0].restitution=0.5\n"
-    "  --threads N          worker threads (default 1); results are bit-identical\n"
-    "                       for any N unless --nondeterministic\n"
+    "  --threads N          worker threads, 1 to " DT_ARG_STRING_OF(DT_MAX_THREADS) " (default 1); results are\n"
+    "                       bit-identical for any N unless --nondeterministic\n"
     "  --nondeterministic   accumulate forces in thread-schedule order\n"
     "  --trace FILE         the trace database (default: SCENE-NAME.db here);\n"
     "                       with --all-cases every case is one run in it\n"
@@ -38,7 +38,8 @@ const char dt_cmd_run_usage[] =
     "  --csv FILE           also write the KPI series as CSV (with --all-cases the\n"
     "                       case name is inserted before the extension)\n"
     "  --steps N            stop after N steps (default: the scene's duration)\n"
-    "  --quiet              no progress line\n"
+    "  --quiet              no progress line, final KPIs or closing line; warnings\n"
+    "                       and errors still go to stderr\n"
     "  --perturb S:P:F      debug: flip the last bit of particle P's field F (x y z vx vy\n"
     "                       vz wx wy wz) after step S, to test bisect (docs/bisect.md)\n"
     "\n"
@@ -105,7 +106,10 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
     }
     dt_output_fan fan = {.count = 0};
     dt_output summary = dt_summary_output();
-    if (!args->quiet) fan.outputs[fan.count++] = &summary;
+    /* --quiet hides what informs (the progress line, the final KPIs, the
+    ** closing line), never a warning: the events still reach stderr */
+    if (args->quiet) summary.final_kpi = NULL;
+    fan.outputs[fan.count++] = &summary;
     dt_output csv_out, trace_out;
     dt_csv_output *csv = NULL;
     dt_trace_output *trace = NULL;
@@ -161,7 +165,7 @@ int dt_cmd_run(int argc, char **argv)
         {"--case", DT_ARG_STRING, &args.case_name, 0},
         {"--all-cases", DT_ARG_FLAG, &args.all_cases, 0},
         {"--set", DT_ARG_LIST, &args.sets, 0},
-        {"--threads", DT_ARG_COUNT, &args.threads, 1},
+        {"--threads", DT_ARG_THREADS, &args.threads, 1},
         {"--nondeterministic", DT_ARG_FLAG, &args.nondeterministic, 0},
         {"--csv", DT_ARG_STRING, &args.csv, 0},
         {"--trace", DT_ARG_STRING, &args.trace, 0},

@@ -137,7 +137,7 @@ static int fill_particles(dt_world *world, dt_error *err)
     for (int k = 0; k < scene->particle_count; k++) {
         const dt_particle_def *d = &scene->particles[k];
         double r = d->radius;
-        double mass = scene->materials[d->material].density * (4.0 / 3.0) * M_PI * r * r * r;
+        double mass = dt_sphere_mass(scene->materials[d->material].density, r);
         p->px[k] = d->position[0]; p->py[k] = d->position[1]; p->pz[k] = d->position[2];
         p->vx[k] = d->velocity[0]; p->vy[k] = d->velocity[1]; p->vz[k] = d->velocity[2];
         if (!d->fixed_rotation) {
@@ -148,7 +148,7 @@ static int fill_particles(dt_world *world, dt_error *err)
         p->radius[k] = r;
         p->mass[k] = mass;
         p->inv_mass[k] = 1.0 / mass;
-        p->inv_inertia[k] = d->fixed_rotation ? 0.0 : 1.0 / (0.4 * mass * r * r);
+        p->inv_inertia[k] = d->fixed_rotation ? 0.0 : 1.0 / dt_sphere_inertia(mass, r);
         p->material[k] = d->material;
     }
     return 0;
@@ -205,6 +205,11 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         dt_fail(err, DT_ERR_INPUT, "%s: integrator: unknown integrator", scene_file(scene));
         goto fail;
     }
+    if (world->options.threads > DT_MAX_THREADS) {
+        dt_fail(err, DT_ERR_INPUT, "%d worker threads; expected 1 to %d", world->options.threads,
+                DT_MAX_THREADS);
+        goto fail;
+    }
     if (check_time_step(world, err) || build_params(world, err) ||
         fill_particles(world, err) || fill_walls(world, err))
         goto fail;
@@ -213,7 +218,8 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
     world->records = calloc((size_t)world->options.threads, sizeof *world->records);
     world->force_work = calloc((size_t)world->options.threads, sizeof *world->force_work);
     if (!world->pool || !world->worker || !world->records || !world->force_work) {
-        dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads", world->options.threads);
+        dt_fail(err, DT_ERR_INTERNAL, "cannot start %d worker threads: the system refused a thread or "
+                "the memory for them", world->options.threads);
         goto fail;
     }
     /* the rows start split by equal shares of the listed pairs (forces.c);
@@ -229,7 +235,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         }
         memset(work->batches, 0, batches_size);
     }
-    if (dt_world_prepare_forces(world, 0.0, err)) goto fail;
+    if (dt_world_prepare_forces(world, 0, err)) goto fail;
     if (world->integrator->forces_after_drift && dt_world_evaluate_initial_forces(world, err)) goto fail;
     return world;
 fail:

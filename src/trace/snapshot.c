@@ -354,7 +354,7 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
     uint64_t eval_step = world->integrator->forces_after_drift ? world->step
                          : (world->step > 0 ? world->step - 1 : 0);
     world->needs_rebuild = true;
-    if (dt_world_prepare_forces(world, (double)eval_step * world->dt, err)) return -1;
+    if (dt_world_prepare_forces(world, eval_step, err)) return -1;
     /* after the build the restore needs, which no step of the run made: the
     ** counts are the snapshot's, as in the run that took it */
     world->stats = (dt_world_stats){h.neighbour_builds, h.normal_clamps, h.coulomb_slides};

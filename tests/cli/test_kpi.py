@@ -49,6 +49,16 @@ def test_kpi_bad_input(tmp):
     assert code == 2 and err.strip().startswith("missing.csv"), err
     code, _, err = run("kpi", "x.db", cwd=tmp, check=False)
     assert code == 2 and err.strip() == "demtrace kpi: --step: expected the step to measure; see demtrace kpi --help"
+    # runs are numbered from 1: the message said "run 0" (the default --run)
+    run("run", scene("A-normal-collision.json"), "--steps", "10", "--trace", "a.db", "--quiet", cwd=tmp)
+    code, out, err = run("kpi", "a.db", "--step", "10", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == ('a.db: run 1: scene "A-normal-collision" is not a '
+                                                       'draw-down; expected a trace of scene D'), err
+    # a step after the run's end was re-executed past it and measured
+    run("run", scene("D-drawdown-reduced.json"), "--steps", "5", "--trace", "d.db", "--quiet", cwd=tmp)
+    code, out, err = run("kpi", "d.db", "--step", "6", cwd=tmp, check=False)
+    assert code == 2 and out == "" and err.strip() == ("d.db: run 1: step 6 is after the last recorded step 5; "
+                                                       "expected a step from 0 to 5"), err
 
 
 if __name__ == "__main__":

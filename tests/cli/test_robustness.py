@@ -64,6 +64,62 @@ def test_energy_blow_up_stops_with_event_and_last_good_snapshot(tmp):
     assert "21 hashes verified, steps 620 to 640 (from the snapshot at step 620)" in out, out
 
 
+def test_a_run_shorter_than_the_interval_is_checked_at_its_end(tmp):
+    # scene A (e = 1) over 0.3 s at dt = 0.02 s runs 15 steps, fewer than the
+    # checks' interval (20): its one collision makes 8 % of kinetic energy,
+    # and each sphere moves twice the skin a step; both were found by no check
+    code, out, err = run("run", scene("A-normal-collision.json"), "--case", "hertz-e1", "--set", "time_step=0.02",
+                         "--set", "duration=0.3", "--trace", "a.db", "--quiet", cwd=tmp, check=False)
+    assert code == 1, (code, err)
+    events = rows(os.path.join(tmp, "a.db"), "SELECT step, kind, message FROM events ORDER BY step, rowid")
+    assert events == [
+        (0, "time_step_warning", "time step 0.02 s is 0.833 of the Rayleigh time step 0.0240018 s (above 0.3)"),
+        (15, "energy_growth_warning", "step 15 (t = 0.3 s): kinetic energy 565.248 J, more than the 523.599 J "
+         "available since step 0 (523.599 J kinetic + at most 0 J from the contacts + 0 J of gravity and wall "
+         "work); the time step 0.02 s may be too large for these contacts (warn above 0.02)"),
+        (15, "step_motion", "step 15 (t = 0.3 s): particle 0 moves 0.0207802 m per step (speed 1.03901 m/s x "
+         "time step 0.02 s), 2.078 of the neighbour skin 0.01 m: contacts can be missed (tunnelling) (stop above "
+         "1); last good state: step 0 (snapshot in the trace)"),
+    ], events
+
+
+def test_a_sphere_set_up_inside_a_wall_is_reported_at_the_start(tmp):
+    # scene C's sphere (R 5 mm) with its centre 1 mm above the plane: 80 %
+    # inside; the contact threw it out before the first check and nothing was
+    # reported. The initial state's overlap check stops the run at step 0,
+    # whether or not the integrator has evaluated forces by then
+    message = ("step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by 0.004 m, 0.8 of the smaller radius "
+               "0.005 m (stop above 0.5)")
+    for integrator in ["velocity_verlet", "symplectic_euler", "explicit_euler"]:
+        code, out, err = run("run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.001]",
+                             "--set", f"integrator={integrator}", "--trace", "c.db", "--force", "--quiet", cwd=tmp,
+                             check=False)
+        assert code == 1 and err.strip().splitlines()[-1] == message, (integrator, code, err)
+        db = os.path.join(tmp, "c.db")
+        assert rows(db, "SELECT step, kind, message FROM events") == [(0, "overlap", message)], integrator
+        assert rows(db, "SELECT status FROM runs") == [("failed: " + message,)]
+        assert rows(db, "SELECT max(step) FROM steps") == [(0,)]
+    # 20 % inside: a warning at step 0, and the run goes on
+    code, out, err = run("run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.004]",
+                         "--steps", "10", "--trace", "c.db", "--force", "--quiet", cwd=tmp)
+    assert rows(os.path.join(tmp, "c.db"), "SELECT step, kind, message FROM events") == [
+        (0, "overlap_warning", "step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by 0.001 m, 0.2 of the "
+         "smaller radius 0.005 m (warn above 0.1)")]
+
+
+def test_quiet_hides_the_summary_not_the_warnings(tmp):
+    # --quiet dropped the events with the summary: a warning went unseen
+    # unless one opened the trace
+    args = ["run", scene("C-rolling-slope.json"), "--set", "particles[0].position=[0, 0, 0.004]", "--steps", "10",
+            "--no-trace"]
+    warning = ("demtrace: step 0: overlap_warning: step 0 (t = 0 s): particle 0 and wall 0 (slope) overlap by "
+               "0.001 m, 0.2 of the smaller radius 0.005 m (warn above 0.1)")
+    _, out, err = run(*args, "--quiet", cwd=tmp)
+    assert out == "" and err.strip() == warning, (out, err)
+    _, out, err = run(*args, cwd=tmp)
+    assert out.startswith("C-rolling-slope / mu_r0: 10 steps") and err.strip() == warning, (out, err)
+
+
 def test_limits_from_the_command_line_warn_then_stop(tmp):
     shutil.copy(scene("A-normal-collision.json"), os.path.join(tmp, "a.json"))
     limits = 'validity={"overlap": {"warn": 0.01, "stop": 0.04}}'
