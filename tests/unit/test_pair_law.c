@@ -314,7 +314,8 @@ static void history_is_carried_by_convention(void)
 ** models.md, EEPA), not on F_n^EEPA: with an adhesive card (F_0 -0.5 N,
 ** gamma* 5 J/m^2, so F_min well below zero) a sliding contact's spring and
 ** a capped rolling moment sit exactly on mu (F_n^EEPA - F_min) and
-** mu_r R* (F_n^EEPA - F_min). */
+** mu_r R* (F_n^EEPA - F_min). Sticking, its spring is Hertz-Mindlin's with
+** k_t scaled by k_sf. */
 static void eepa_limits_stand_on_the_force_above_f_min(void)
 {
     const dt_eepa_params card = {.pull_off_force = -0.5, .plasticity_ratio = 0.3, .loading_exponent = 1.5,
@@ -336,6 +337,23 @@ static void eepa_limits_stand_on_the_force_above_f_min(void)
     CHECK(f_min < -0.5);
     CHECK_REL(norm(w->pp.spring), k->friction * (f_el - f_min), 1e-12);
     CHECK_REL(norm(w->pp.rolling), k->rolling_friction * r_eff * (f_el - f_min), 1e-12);
+    dt_world_destroy(w);
+    dt_scene_free(&s);
+
+    /* sticking: the spring of Hertz-Mindlin's k_t scaled by k_sf */
+    base.friction = base.rolling_friction = 0.5;
+    law_case hertz = base;
+    hertz.eepa = NULL;
+    law_result ref;
+    reference_law(&hertz, &ref);
+    build_scene(k, &s);
+    w = dt_world_create(&s, NULL, &err);
+    CHECK_MSG(w != NULL, "%s", err.message);
+    CHECK(dt_world_step(w, &err) == 0 && w->pp.touching[0]);
+    double scaled[3] = {card.tangential_stiffness_factor * ref.spring[0],
+                        card.tangential_stiffness_factor * ref.spring[1],
+                        card.tangential_stiffness_factor * ref.spring[2]};
+    CHECK_VEC("EEPA sticking spring", w->pp.spring, scaled, 1e-12);
     dt_world_destroy(w);
     dt_scene_free(&s);
 }
