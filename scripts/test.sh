@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: builds demtrace with -Werror, runs every test with
-# meson, then the unit tests again under ASan+UBSan (float-cast-overflow
-# included), and prints one closing line "N passed, N failed" adding up all
-# test binaries.
+# meson, then the unit tests and the command line's error tests again under
+# ASan+UBSan (float-cast-overflow included), and prints one closing line
+# "N passed, N failed" adding up all test binaries.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh || exit 1
@@ -30,11 +30,17 @@ if [ "${DT_SKIP_ASAN:-0}" != 1 ]; then
         meson setup "$asan" "${asan_options[@]}" >/dev/null || fail_setup "asan setup failed"
     fi
     ninja -C "$asan" >/dev/null || { ninja -C "$asan"; fail_setup "asan build failed"; }
-    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
     meson test -C "$asan" --suite unit --num-processes 2 --print-errorlogs \
         >"$asan/test-summary.txt" 2>&1
     tail -n 12 "$asan/test-summary.txt"
-    logs=("$build/meson-logs/testlog.json" "$asan/meson-logs/testlog.json")
+    # the command line under the sanitizers too: the tests of bad input and
+    # of the validity stops walk the error paths, where a leak or an
+    # overflow would hide (the heavier CLI tests stay in the plain build)
+    meson test -C "$asan" --no-rebuild --logbase cli-testlog --num-processes 2 --print-errorlogs \
+        cli-errors cli-robustness >"$asan/cli-test-summary.txt" 2>&1
+    tail -n 8 "$asan/cli-test-summary.txt"
+    logs=("$build/meson-logs/testlog.json" "$asan/meson-logs/testlog.json" "$asan/meson-logs/cli-testlog.json")
 else
     logs=("$build/meson-logs/testlog.json")
 fi
