@@ -177,18 +177,22 @@ typedef struct dt_replay_report {
     uint64_t snapshot_step;    /* where the replay started */
     uint64_t last_step;        /* the last step executed */
     uint64_t hashes_checked;
-    bool mismatch;
+    bool mismatch;             /* a step disagrees with the record, or has no row */
     uint64_t mismatch_step;
     unsigned groups_differ;    /* bit g: group g differs (dt_hash_group_name) */
+    bool record_damaged;       /* the row disagrees with itself, or is missing */
+    bool missing_row;          /* mismatch_step is on the hash stride and has no row */
     uint64_t expected, actual; /* the step hashes at mismatch_step */
     bool same_build;           /* the trace was written by this build */
     double seconds;            /* wall-clock */
 } dt_replay_report;
 
 /* Re-execute run `run` (0: the trace's only or last run) from its snapshot
-** at or before from_step and verify every recorded hash. Returns 0 when all
-** agree; -1 with DT_ERR_MISMATCH (and the report filled) at the first step
-** that differs; -1 with another code when the replay could not run. */
+** at or before from_step and verify every recorded hash: the step hash and
+** each group hash, and that every step on the hash stride has its row.
+** Returns 0 when all agree; -1 with DT_ERR_MISMATCH (and the report filled)
+** at the first step that differs or has no row; -1 with another code when
+** the replay could not run. */
 int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay_report *out,
                     dt_error *err);
 int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *options,

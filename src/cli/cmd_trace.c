@@ -16,9 +16,10 @@ const char dt_cmd_replay_usage[] =
     "usage: demtrace replay TRACE.db [--run N] [--from STEP] [--to STEP] [--threads N]\n"
     "\n"
     "Re-executes a run from its snapshot at or before --from (default: step 0)\n"
-    "and verifies every recorded state hash; reports the first step that differs\n"
-    "and which field groups (positions, velocities, rotations, walls, contacts).\n"
-    "Exit status 1 on a difference.\n"
+    "and verifies every recorded state hash and group hash; reports the first step\n"
+    "that differs and which field groups (positions, velocities, rotations, walls,\n"
+    "contacts), a row that disagrees with itself (the record is damaged), and a\n"
+    "step on the hash stride without a row (a gap). Exit status 1 on any of them.\n"
     "\n"
     "example:\n"
     "  demtrace replay a.db --from 5000 --threads 2\n";

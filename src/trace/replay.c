@@ -63,17 +63,65 @@ static double seconds_since(const struct timespec *t0)
     return (double)(now.tv_sec - t0->tv_sec) + 1e-9 * (double)(now.tv_nsec - t0->tv_nsec);
 }
 
-static int mismatch(const char *path, const rebuilt *r, const dt_replay_report *out, dt_error *err)
+/* The step hash covers the counts and the five group hashes, and the
+** groups cover every count its header holds (particles, walls, live
+** contacts): groups that all agree beside a step hash that does not are not
+** the state's doing, and neither is a group that differs under an agreeing
+** step hash. Either way the row disagrees with itself. */
+unsigned dt_describe_hash_row(const dt_state_hash *state, const dt_step_hash *row, bool *damaged,
+                              char *what, size_t what_size, char *detail, size_t detail_size)
 {
-    char groups[128];
-    dt_hash_group_list(out->groups_differ, groups, sizeof groups);
-    const char *why = r->info.options.nondeterministic
+    unsigned groups = 0;
+    for (int g = 0; g < DT_HASH_GROUPS; g++)
+        if (state->group[g] != row->group[g]) groups |= 1u << g;
+    char names[128];
+    dt_hash_group_list(groups, names, sizeof names);
+    bool several = (groups & (groups - 1)) != 0;
+    *damaged = (state->state != row->state) != (groups != 0);
+    what[0] = detail[0] = '\0';
+    if (state->state != row->state && groups) {
+        snprintf(what, what_size, "differs from the recorded hash");
+        snprintf(detail, detail_size, "%s differ", names);
+    } else if (state->state != row->state) {
+        snprintf(what, what_size, "disagrees with the record, whose step hash disagrees with its own "
+                 "group hashes (they all agree with the state): the record is damaged");
+    } else if (groups) {
+        snprintf(what, what_size, "disagrees with the record, whose %s hash%s disagree%s with the "
+                 "state (its step hash agrees): the record is damaged", names, several ? "es" : "",
+                 several ? "" : "s");
+    }
+    return groups;
+}
+
+static int mismatch(const char *path, const rebuilt *r, const dt_replay_report *out, const char *what,
+                    const char *detail, dt_error *err)
+{
+    /* a damaged record is the record's fault, whoever replays it */
+    const char *why = out->record_damaged ? ""
+        : r->info.options.nondeterministic
         ? "; the run was non-deterministic, so its hashes are not expected to repeat"
         : (!out->same_build ? "; the trace was written by another build" : "");
-    return dt_fail(err, DT_ERR_MISMATCH, "%s: run %lld: step %llu differs from the recorded hash "
-                   "(%s differ; replayed from the snapshot at step %llu)%s", path,
-                   (long long)r->info.id, (unsigned long long)out->mismatch_step, groups,
+    return dt_fail(err, DT_ERR_MISMATCH, "%s: run %lld: step %llu %s (%s%sreplayed from the snapshot "
+                   "at step %llu)%s", path, (long long)r->info.id,
+                   (unsigned long long)out->mismatch_step, what, detail, detail[0] ? "; " : "",
                    (unsigned long long)r->snapshot_step, why);
+}
+
+/* Compare the state at its step with the recorded row; fills the report. */
+static int compare_row(const char *path, const rebuilt *r, const dt_state_hash *h,
+                       const dt_step_hash *row, dt_replay_report *out, dt_error *err)
+{
+    char what[256], detail[128];
+    bool damaged;
+    unsigned groups = dt_describe_hash_row(h, row, &damaged, what, sizeof what, detail, sizeof detail);
+    if (!what[0]) return 0;
+    out->mismatch = true;
+    out->record_damaged = damaged;
+    out->mismatch_step = h->step;
+    out->expected = row->state;
+    out->actual = h->state;
+    out->groups_differ = groups;
+    return mismatch(path, r, out, what, detail, err);
 }
 
 int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o,
@@ -105,7 +153,8 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
             rc = dt_trace_read_hashes(trace, r.info.id, r.snapshot_step, to, &hashes, &count, err);
     }
     uint64_t last = count ? hashes[count - 1].step : r.snapshot_step;
-    if (rc == 0) dt_world_keep_contact_records(r.world, r.info.hash_stride);
+    uint32_t stride = r.info.hash_stride;
+    if (rc == 0) dt_world_keep_contact_records(r.world, stride);
     for (size_t k = 0; rc == 0 && k < count;) {
         dt_world *w = r.world;
         if (w->step == hashes[k].step) {
@@ -115,17 +164,18 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
                 break;
             }
             out->hashes_checked++;
-            if (h.state != hashes[k].state) {
-                out->mismatch = true;
-                out->mismatch_step = w->step;
-                out->expected = hashes[k].state;
-                out->actual = h.state;
-                for (int g = 0; g < DT_HASH_GROUPS; g++)
-                    if (h.group[g] != hashes[k].group[g]) out->groups_differ |= 1u << g;
-                rc = mismatch(path, &r, out, err);
-                break;
-            }
+            if ((rc = compare_row(path, &r, &h, &hashes[k], out, err))) break;
             k++;
+        } else if (stride && w->step % stride == 0) {
+            /* the writer records every stride-th step: a row missing here
+            ** leaves the step unverified, which replay must not pass over */
+            out->mismatch = out->missing_row = out->record_damaged = true;
+            out->mismatch_step = w->step;
+            char what[128];
+            snprintf(what, sizeof what, "has no recorded hash, though the run recorded one every %u "
+                     "step%s: a gap in the record", stride, stride == 1 ? "" : "s");
+            rc = mismatch(path, &r, out, what, "", err);
+            break;
         }
         if (w->step >= last) break;
         if (dt_world_step(w, err)) {

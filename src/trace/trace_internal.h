@@ -7,6 +7,7 @@
 
 #include "demtrace/trace.h"
 #include "trace/lock.h"
+#include "trace/canonical.h"
 #include "trace/store.h"
 
 struct dt_trace {
@@ -44,6 +45,15 @@ typedef struct dt_rebuilt {
 int dt_rebuild(dt_store *s, int64_t run, uint64_t step, const dt_scene *scene, int threads,
                bool fresh_at_zero, dt_rebuilt *r, dt_error *err);
 void dt_rebuilt_free(dt_rebuilt *r);
+
+/* How the hash of a state compares with the row recorded for its step:
+** `what` is empty when they agree, else "differs from the recorded hash"
+** (detail: "velocities, contacts differ") or a sentence saying the row
+** disagrees with itself (*damaged): a step hash that is not the hash of its
+** own group hashes, or a group hash that its step hash contradicts.
+** Returns the groups that differ (bit g: group g). */
+unsigned dt_describe_hash_row(const dt_state_hash *state, const dt_step_hash *row, bool *damaged,
+                              char *what, size_t what_size, char *detail, size_t detail_size);
 
 /* Open the trace at `path` to continue run `run` from its snapshot at
 ** `snapshot_step`: rows after that step are deleted (and step 0's events

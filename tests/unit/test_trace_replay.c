@@ -3,7 +3,8 @@
 ** reproduces every recorded hash (scenes A, B, C and a 300-particle bed with
 ** EEPA and rolling, built in code; a JSON scene replayed from its recorded
 ** canonical text alone); a perturbed hash row is reported at exactly its
-** step and group; a run stopped part-way and resumed gives the hashes and
+** step and group, and a damaged record (a step hash that disagrees with
+** its own groups, a group hash alone, a missing row) as damage; a run stopped part-way and resumed gives the hashes and
 ** KPIs of the uninterrupted run.
 */
 #include "test_trace_util.h"
@@ -147,6 +148,69 @@ static void reports_the_first_perturbed_step(void)
     ro.from_step = 150;
     ro.to_step = 236;
     CHECK(dt_trace_replay_ex(path, 1, &ro, &report, &err) == 0 && report.hashes_checked == 137);
+    dt_scene_free(&bed);
+}
+
+/* Replay `path` (run 1 of `scene`) from step 150 after `sql` damaged its
+** record; the message must be `expected` (after "PATH: run 1: "). */
+static int replay_damaged(const char *path, const dt_scene *scene, const char *sql,
+                          const char *expected, dt_replay_report *report)
+{
+    sqlite3 *db;
+    if (sqlite3_open(path, &db) != SQLITE_OK || sqlite3_exec(db, sql, NULL, NULL, NULL) != SQLITE_OK) {
+        printf("  %s: %s\n", sql, sqlite3_errmsg(db));
+        sqlite3_close(db);
+        return -1;
+    }
+    sqlite3_close(db);
+    dt_replay_options ro = {.from_step = 150, .scene = scene};
+    dt_error err;
+    if (dt_trace_replay_ex(path, 1, &ro, report, &err) == 0 || err.code != DT_ERR_MISMATCH) {
+        printf("  after \"%s\": replay passed or failed otherwise\n", sql);
+        return -1;
+    }
+    char full[1400];
+    snprintf(full, sizeof full, "%s: run 1: %s", path, expected);
+    if (strcmp(err.message, full) != 0) {
+        printf("  got      %s\n  expected %s\n", err.message, full);
+        return -1;
+    }
+    dt_test_report("%s", expected);
+    return 0;
+}
+
+/* Each group hash is compared, a missing row is a gap, and a step hash
+** whose groups all agree is the record's damage, not the counts'. */
+static void reports_a_damaged_record_as_such(void)
+{
+    char path[1024];
+    tmp_path(path, sizeof path, "damaged.db");
+    dt_scene bed;
+    falling_bed(&bed, 300, DT_MODEL_HERTZ_MINDLIN, true, 8);
+    dt_trace_options o = dt_default_trace_options();
+    o.snapshot_every = 100;
+    dt_error err;
+    CHECK(record(path, &bed, &o, 400, &err) == 0);
+    dt_replay_report report;
+    CHECK(replay_damaged(path, &bed, "UPDATE steps SET state_hash = (state_hash | 1) - (state_hash & 1) "
+                         "WHERE step = 250",
+                         "step 250 disagrees with the record, whose step hash disagrees with its own group "
+                         "hashes (they all agree with the state): the record is damaged (replayed from the "
+                         "snapshot at step 100)", &report) == 0);
+    CHECK(report.mismatch && report.record_damaged && !report.missing_row && report.mismatch_step == 250 &&
+          report.groups_differ == 0);
+    CHECK(record(path, &bed, &o, 400, &err) == 0);
+    CHECK(replay_damaged(path, &bed, "UPDATE steps SET contacts_hash = (contacts_hash | 1) - (contacts_hash & 1), "
+                         "rotations_hash = (rotations_hash | 1) - (rotations_hash & 1) WHERE step = 231",
+                         "step 231 disagrees with the record, whose rotations, contacts hashes disagree with "
+                         "the state (its step hash agrees): the record is damaged (replayed from the snapshot "
+                         "at step 100)", &report) == 0);
+    CHECK(report.record_damaged && report.groups_differ == ((1u << 2) | (1u << 4)));
+    CHECK(record(path, &bed, &o, 400, &err) == 0);
+    CHECK(replay_damaged(path, &bed, "DELETE FROM steps WHERE step = 277",
+                         "step 277 has no recorded hash, though the run recorded one every 1 step: a gap in "
+                         "the record (replayed from the snapshot at step 100)", &report) == 0);
+    CHECK(report.missing_row && report.record_damaged && report.hashes_checked == 177);
     dt_scene_free(&bed);
 }
 
@@ -332,4 +396,5 @@ static void refuses_to_resume_a_state_that_is_not_the_runs(void)
 
 DT_TESTS(DT_TEST(replays_scenes_a_b_c_from_every_snapshot), DT_TEST(replays_a_bed_from_every_snapshot),
          DT_TEST(replays_from_the_recorded_scene_text), DT_TEST(reports_the_first_perturbed_step),
+         DT_TEST(reports_a_damaged_record_as_such),
          DT_TEST(resumes_a_stopped_run), DT_TEST(refuses_to_resume_a_state_that_is_not_the_runs))
