@@ -213,6 +213,47 @@ typedef struct dt_resume_options {
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
                     uint64_t *resumed_from, dt_error *err);
 
+/* ---- verify ------------------------------------------------------------- */
+
+typedef struct dt_verify_options {
+    int64_t run;               /* 0: every run of the trace */
+    bool replay;               /* re-execute every snapshot interval against the record */
+    int threads;               /* worker threads of the worlds built (restores, replay); 0: as recorded */
+    const dt_scene *scene;     /* NULL: each run's recorded scene text */
+} dt_verify_options;
+
+typedef enum dt_verify_outcome {
+    DT_VERIFY_OK,              /* every check passed */
+    DT_VERIFY_FAIL,            /* the first damage found is in `verdict` */
+    DT_VERIFY_UNCHECKED        /* the checks cannot run (a scene built in code) */
+} dt_verify_outcome;
+
+typedef struct dt_verify_run {
+    int64_t id;
+    dt_verify_outcome outcome;
+    char verdict[1200];        /* "verified: ...", "FAIL: ...", "NOT VERIFIED: ..." */
+} dt_verify_run;
+
+typedef struct dt_verify_report {
+    bool integrity_ok;         /* PRAGMA integrity_check said "ok" */
+    char integrity[600];       /* its verdict line (without the file name) */
+    dt_verify_run *runs;       /* malloc'd; none when the integrity check failed */
+    int run_count;
+} dt_verify_report;
+
+/* Check a trace without changing it: SQLite's integrity check, each run's
+** row, its steps rows (types, times, every hash_stride-th step from 0 to
+** the last step, nothing off the stride), its snapshots (every
+** snapshot_every-th step and the final one, each decoded and checked as a
+** restore checks it, holding its row's step and hashing to the step's
+** recorded hash) and, with `replay`, every snapshot interval re-executed
+** against the recorded hashes (one after the other). Returns 0 with the
+** report filled (the verdicts say pass or fail), or -1 when the file cannot
+** be read as a trace or the run does not exist. */
+int dt_trace_verify(const char *path, const dt_verify_options *options, dt_verify_report *out,
+                    dt_error *err);
+void dt_verify_report_free(dt_verify_report *report);
+
 /* ---- reports ------------------------------------------------------------ */
 
 /* Store a study's report (kind: "audit", ...) in the trace's reports table,

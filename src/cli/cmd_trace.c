@@ -1,5 +1,5 @@
 /*
-** demtrace replay | resume | info: thin commands over the trace
+** demtrace replay | resume | info | verify: thin commands over the trace
 ** library (include/demtrace/trace.h). Each parses its options, calls one
 ** library function and prints its result; messages come from the library.
 */
@@ -43,6 +43,22 @@ const char dt_cmd_info_usage[] =
     "\n"
     "example:\n"
     "  demtrace info a.db\n";
+
+const char dt_cmd_verify_usage[] =
+    "usage: demtrace verify TRACE.db [--run N] [--replay] [--threads N]\n"
+    "\n"
+    "Checks a trace without changing it: SQLite's integrity check; then for each\n"
+    "run (or --run N) its runs row, a steps row at every hash-stride step from 0\n"
+    "to the last step and none off it, a snapshot at every snapshot interval and\n"
+    "the final step, each decoded and checked as a restore checks it (checksums,\n"
+    "header, particle count, scene fingerprint) and hashed against its step's\n"
+    "row. With --replay every snapshot interval is re-executed against the\n"
+    "recorded hashes, one after the other (--threads: worker threads for it).\n"
+    "One verdict line per run; exit status 0 all verified, 1 a FAIL, 2 a file\n"
+    "that cannot be read as a trace or a run that cannot be checked.\n"
+    "\n"
+    "example:\n"
+    "  demtrace verify golden/B-shear-collision-mu0.3-e1.db --replay\n";
 
 /* Parse the common shape "CMD TRACE [options]"; 1: --help printed. */
 static int parse(const char *name, const char *usage, int argc, char **argv, const dt_arg *table,
@@ -137,4 +153,31 @@ int dt_cmd_info(int argc, char **argv)
     if (rc == 0) free(ids);
     dt_trace_close(trace);
     return rc ? dt_cli_report("info", &err) : 0;
+}
+
+int dt_cmd_verify(int argc, char **argv)
+{
+    int run = 0, threads = 0;
+    bool replay = false;
+    const dt_arg table[] = {
+        {"--run", DT_ARG_COUNT, &run, 1}, {"--replay", DT_ARG_FLAG, &replay, 0},
+        {"--threads", DT_ARG_COUNT, &threads, 1},
+    };
+    const char *path = NULL;
+    dt_error err = {0};
+    int rc = parse("verify", dt_cmd_verify_usage, argc, argv, DT_ARG_TABLE(table), &path, &err);
+    if (rc) return rc > 0 ? 0 : dt_cli_report("verify", &err);
+    dt_verify_options o = {.run = run, .replay = replay, .threads = threads};
+    dt_verify_report report;
+    if (dt_trace_verify(path, &o, &report, &err)) return dt_cli_report("verify", &err);
+    printf("%s: %s\n", path, report.integrity);
+    int status = report.integrity_ok ? 0 : 1;
+    for (int k = 0; k < report.run_count; k++) {
+        const dt_verify_run *v = &report.runs[k];
+        printf("run %" PRId64 ": %s\n", v->id, v->verdict);
+        if (v->outcome == DT_VERIFY_UNCHECKED) status = 2;
+        else if (v->outcome == DT_VERIFY_FAIL && status == 0) status = 1;
+    }
+    dt_verify_report_free(&report);
+    return status;
 }

@@ -11,6 +11,8 @@ static const dt_command commands[] = {
     {"replay", "re-execute a trace from a snapshot, verifying every hash", dt_cmd_replay_usage, dt_cmd_replay},
     {"resume", "continue a killed run from its last snapshot", dt_cmd_resume_usage, dt_cmd_resume},
     {"info", "what a trace holds", dt_cmd_info_usage, dt_cmd_info},
+    {"verify", "check a trace: integrity, rows, gaps, snapshots; --replay re-executes it",
+     dt_cmd_verify_usage, dt_cmd_verify},
     {"export", "a step's state as CSV or VTK (ParaView), or a VTK time series", dt_cmd_export_usage,
      dt_cmd_export},
     {"report", "one HTML page of a trace: identity, KPIs, figures, comparison", dt_cmd_report_usage,

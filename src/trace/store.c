@@ -294,11 +294,12 @@ static int check_schema(dt_store *s, dt_error *err)
     return 0;
 }
 
-static int check_integrity(dt_store *s, dt_error *err)
+int dt_store_check_integrity(dt_store *s, bool full, dt_error *err)
 {
     const char *doing = "checking the trace's integrity";
     sqlite3_stmt *st;
-    int rc = sqlite3_prepare_v2(s->db, "PRAGMA quick_check(1)", -1, &st, NULL);
+    int rc = sqlite3_prepare_v2(s->db, full ? "PRAGMA integrity_check(1)" : "PRAGMA quick_check(1)", -1,
+                                &st, NULL);
     if (rc != SQLITE_OK) return dt_store_fail(s, rc, doing, err);
     int row = dt_store_next(s, st, doing, err);
     int status = row < 0 ? -1 : 0;
@@ -332,7 +333,7 @@ static int set_write_pragmas(dt_store *s, dt_error *err)
     return dt_store_exec(s, "PRAGMA synchronous=NORMAL", "setting synchronous=NORMAL", err);
 }
 
-int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err)
+static int open_checked(dt_store *s, const char *path, bool writable, bool integrity, dt_error *err)
 {
     struct stat st;
     if (stat(path, &st) != 0) {
@@ -346,7 +347,8 @@ int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err)
     int flags = writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY;
     if (connect(s, path, flags, err)) return -1;
     if (check_schema(s, err) == 0) {
-        if (check_integrity(s, err) || (writable && set_write_pragmas(s, err))) {
+        if ((integrity && dt_store_check_integrity(s, false, err)) ||
+            (writable && set_write_pragmas(s, err))) {
             dt_store_close(s);
             return -1;
         }
@@ -366,7 +368,17 @@ int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err)
     dt_store recovery;
     if (dt_store_open(&recovery, path, true, err)) return -1;
     dt_store_close(&recovery);
-    return dt_store_open(s, path, false, err);
+    return open_checked(s, path, false, integrity, err);
+}
+
+int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err)
+{
+    return open_checked(s, path, writable, true, err);
+}
+
+int dt_store_open_unchecked(dt_store *s, const char *path, dt_error *err)
+{
+    return open_checked(s, path, false, false, err);
 }
 
 static int remove_file(const char *path, const char *suffix, dt_error *err)

@@ -35,6 +35,12 @@ typedef struct dt_store {
 int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err);
 /* Open an existing trace, checked: SQLite, this schema version, intact. */
 int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err);
+/* The same, read-only, without SQLite's integrity check: for verify, which
+** runs the full check itself and reports what it finds as a verdict. */
+int dt_store_open_unchecked(dt_store *s, const char *path, dt_error *err);
+/* PRAGMA integrity_check (full) or quick_check: 0 "ok", else -1 with
+** "FILE: checking the trace's integrity: the first finding". */
+int dt_store_check_integrity(dt_store *s, bool full, dt_error *err);
 void dt_store_close(dt_store *s);
 
 /* "FILE: doing: message"; the code follows the SQLite result. Returns -1. */

@@ -3,7 +3,8 @@
 ** which dt_trace_open checks (schema, PRAGMA quick_check) and then every
 ** reader walks: runs and their identity, hashes, snapshots (zstd frame,
 ** header, shape, contact records) restored into a world of the recorded
-** scene, and the KPI series and finals.
+** scene, and the KPI series and finals; and dt_trace_verify over the same
+** file.
 **
 ** The world is built with one thread whatever the trace records, so that a
 ** mutated thread count cannot make the harness spawn thousands of threads.
@@ -74,10 +75,24 @@ static void restore_last_snapshot(dt_trace *trace, const dt_trace_run_info *info
     dt_scene_free(&scene);
 }
 
+/* verify reads every row and restores every snapshot of a file that
+** dt_trace_open may refuse: it must refuse by name or give verdicts. */
+static void verify(const char *path)
+{
+    dt_verify_report report;
+    dt_error err = {0};
+    dt_verify_options one_thread = {.threads = 1};
+    if (dt_trace_verify(path, &one_thread, &report, &err)) return check_refusal(&err);
+    for (int k = 0; k < report.run_count; k++)
+        fuzz_require(report.runs[k].verdict[0] != '\0', "run %lld has no verdict", (long long)report.runs[k].id);
+    dt_verify_report_free(&report);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     dt_error err = {0};
-    dt_trace *trace = dt_trace_open(write_input(data, size), &err);
+    verify(write_input(data, size));
+    dt_trace *trace = dt_trace_open(trace_path, &err);
     if (!trace) {
         check_refusal(&err);
         return 0;
