@@ -138,6 +138,10 @@ typedef struct dt_bisect_result {
     bool state_valid;
     dt_state_diff state;              /* at first_step, or at state_step when not reproducible */
     bool state_from_snapshots;        /* the recorded states of the next common snapshot */
+    /* The fields of run A (B) are a fresh re-execution's at a step that run
+    ** recorded no hash for, and its bits need not repeat (non-deterministic,
+    ** or written by another build than this one): nothing confirms them. */
+    bool unconfirmed_a, unconfirmed_b;
     char note[512];
 } dt_bisect_result;
 

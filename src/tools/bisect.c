@@ -6,15 +6,18 @@
 ** step that agrees and the first that differs. When they are not adjacent
 ** steps (strided hashes, or one run records fewer steps), both runs are
 ** re-executed from their last common snapshot at or before the bracket and
-** hashed at every step. A re-execution is trusted only where it repeats
-** the run's own recorded hashes: a non-deterministic run, or one written by
-** another build, need not; then the bracket is reported as it is and the
-** fields are compared at the next common snapshot, whose states are the
-** recorded bits.
+** hashed at every step; the step pinned lies after the bracket's start,
+** where the record shows both equal. A re-execution is trusted only where
+** it repeats the run's own recorded hashes: a non-deterministic run, or one
+** written by another build, need not; then the bracket is reported as it
+** is and the fields are compared at the next common snapshot, whose states
+** are the recorded bits. Fields that come from such a run's re-execution at
+** a step it recorded no hash for are marked unconfirmed.
 */
 #include "tools/bisect_internal.h"
 
 #include "tools/state_diff.h"
+#include "trace/identity.h"
 
 #include <inttypes.h>
 #include <stdlib.h>
@@ -180,8 +183,14 @@ static void check_reproduced(const recorded *rec, const dt_state_hash *h, bool *
     }
 }
 
-/* Step both runs from their common snapshot through (from, to]; stops at
-** the first step whose hashes differ. */
+/* Step both runs from their common snapshot to `to`, the first recorded
+** step that differs, and pin the first step after `before` whose hashes
+** differ. The record shows both runs equal up to `before`, so a difference
+** at or before it is the re-execution's own (a non-deterministic run need
+** not repeat itself), and the first differing step must lie after it.
+** Stepping on to `to` checks the pinned step's re-executions against the
+** recorded hashes on both sides of it; a run that does not repeat one
+** unpins it. */
 static int pin(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorded *rb, uint64_t before,
                uint64_t to, dt_bisect_result *out, dt_error *err)
 {
@@ -201,13 +210,16 @@ static int pin(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorded *rb,
         if (dt_rerun_hash(a, &ha, err) || dt_rerun_hash(b, &hb, err)) return -1;
         check_reproduced(ra, &ha, &out->reproduced_a, &out->unreproduced_a);
         check_reproduced(rb, &hb, &out->reproduced_b, &out->unreproduced_b);
-        if (ha.state != hb.state) {
-            if (out->reproduced_a && out->reproduced_b) {
-                out->pinned = true;
-                out->first_step = ha.step;
-                out->first_groups = groups_differ(ha.group, hb.group);
-            }
+        if (!out->reproduced_a || !out->reproduced_b) {
+            out->pinned = false;
+            out->first_step = out->recorded_diff;
+            out->first_groups = out->recorded_groups;
             return 0;
+        }
+        if (!out->pinned && ha.step > before && ha.state != hb.state) {
+            out->pinned = true;
+            out->first_step = ha.step;
+            out->first_groups = groups_differ(ha.group, hb.group);
         }
         if (ha.step >= to) return 0;
         if (dt_rerun_step(a, err) || dt_rerun_step(b, err)) return -1;
@@ -227,6 +239,14 @@ static int seek_both(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorde
     return 0;
 }
 
+/* Does a re-execution here give the run's own bits? Not for a
+** non-deterministic run, nor one another build wrote. */
+static bool repeats_itself(const dt_trace_run_info *i)
+{
+    return !i->options.nondeterministic &&
+           dt_build_identity_same(i->build_version, i->build_compiler, i->build_type, i->build_flags);
+}
+
 static int compare_fields(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorded *rb,
                           dt_bisect_result *out, dt_error *err)
 {
@@ -234,6 +254,8 @@ static int compare_fields(dt_rerun *a, dt_rerun *b, const recorded *ra, const re
     if (out->pinned && out->reproduced_a && out->reproduced_b) {
         dt_state_diff_compute(a->world, b->world, &out->state);
         out->state_valid = true;
+        out->unconfirmed_a = !find(ra, out->first_step) && !repeats_itself(&a->info);
+        out->unconfirmed_b = !find(rb, out->first_step) && !repeats_itself(&b->info);
         return 0;
     }
     /* The states at first_step are not both the recorded ones: compare the

@@ -151,6 +151,14 @@ void dt_bisect_print(FILE *to, const dt_bisect_result *r)
         fputs("fields: no state of both runs to compare\n", to);
         return;
     }
+    const dt_run_summary *fresh[2] = {r->unconfirmed_a ? &r->a : NULL, r->unconfirmed_b ? &r->b : NULL};
+    for (int k = 0; k < 2; k++)
+        if (fresh[k])
+            fprintf(to, "warning: the fields of %s run %" PRId64 " at step %" PRIu64 " come from a fresh "
+                    "re-execution, not from its record: %s, and it recorded no hash at that step to confirm "
+                    "them\n", fresh[k]->path, fresh[k]->run, r->first_step,
+                    fresh[k]->nondeterministic ? "a non-deterministic run does not repeat its bits"
+                                               : "it was written by another build than this one");
     if (r->state_from_snapshots)
         fprintf(to, "fields at step %" PRIu64 ", the first common snapshot from there whose recorded states "
                 "differ:\n", r->state.step_a);

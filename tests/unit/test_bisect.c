@@ -34,8 +34,9 @@ static int load_b(dt_scene *scene)
 }
 
 /* Record scene B into `name` with hash stride `stride`, perturbed by `spec`
-** (NULL: not at all). */
-static int record_b(char *path, size_t size, const char *name, uint32_t stride, const char *spec)
+** (NULL: not at all), with `options` (NULL: the defaults). */
+static int record_b_with(char *path, size_t size, const char *name, uint32_t stride, const char *spec,
+                         const dt_run_options *options)
 {
     tmp_path(path, size, name);
     dt_scene scene;
@@ -46,7 +47,7 @@ static int record_b(char *path, size_t size, const char *name, uint32_t stride, 
     dt_error err;
     int rc = -1;
     dt_trace_output *t = dt_trace_output_open(path, &o, true, &err);
-    dt_world *w = t ? dt_world_create(&scene, NULL, &err) : NULL;
+    dt_world *w = t ? dt_world_create(&scene, options, &err) : NULL;
     if (w) {
         dt_output out = dt_trace_output_make(t);
         dt_perturb_output perturb;
@@ -60,6 +61,11 @@ static int record_b(char *path, size_t size, const char *name, uint32_t stride, 
     dt_trace_output_close(t);
     dt_scene_free(&scene);
     return rc;
+}
+
+static int record_b(char *path, size_t size, const char *name, uint32_t stride, const char *spec)
+{
+    return record_b_with(path, size, name, stride, spec, NULL);
 }
 
 static void ulp_distance(void)
@@ -136,6 +142,7 @@ static void names_the_perturbed_step_particle_and_field(void)
         check_names(&r, cases[k].step, cases[k].particle, cases[k].field, cases[k].group, cases[k].what);
         if (dt_test_failed_flag) return;
         CHECK(r.reproduced_a && r.reproduced_b);
+        CHECK(!r.unconfirmed_a && !r.unconfirmed_b);  /* deterministic: re-execution is the record */
         CHECK(r.reexecuted == (cases[k].stride > 1));
         /* the recorded hashes bracket it: equal before, different from k on */
         CHECK(r.has_equal && r.last_equal < cases[k].step && r.recorded_diff >= cases[k].step);
@@ -153,6 +160,79 @@ static void names_the_perturbed_step_particle_and_field(void)
     dt_error err;
     CHECK(dt_bisect_bitwise(base, strided, NULL, &r, &err) == 0);
     CHECK(!r.differ && !r.same_steps && r.common_steps == 201);
+}
+
+/* The report bisect prints, in a malloc'd string. */
+static char *bisect_report(const dt_bisect_result *r)
+{
+    char *text = NULL;
+    size_t size = 0;
+    FILE *f = open_memstream(&text, &size);
+    dt_bisect_print(f, r);
+    fclose(f);
+    return text;
+}
+
+/* A re-execution that does not repeat its run can differ from the other
+** before the record says the runs part; the first differing step must lie
+** after the last recorded step where both agree. Here run B's
+** re-execution flips a bit at step 1205 that its recording never flipped
+** (an event added to its trace, as a non-deterministic run's re-execution
+** parts from its record): the record agrees to 1230. */
+static void never_names_a_step_the_record_proves_equal(void)
+{
+    char base[1024], path[1024];
+    CHECK(record_b(base, sizeof base, "base-strided.db", 10, NULL) == 0);
+    CHECK(record_b(path, sizeof path, "unrepeated.db", 10, "1234:1:vy") == 0);
+    sqlite3 *db;
+    CHECK(sqlite3_open(path, &db) == SQLITE_OK);
+    CHECK(sqlite3_exec(db, "INSERT INTO events (run, step, time, kind, message) VALUES (1, 1205, 0.06025, "
+                       "'perturbation', '1205:0:vx: added by test_bisect')", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    dt_bisect_result r;
+    dt_error err;
+    CHECK_MSG(dt_bisect_bitwise(base, path, NULL, &r, &err) == 0, "%s", err.message);
+    CHECK(r.differ && r.has_equal && r.last_equal == 1230 && r.recorded_diff == 1240);
+    CHECK_MSG(r.first_step > r.last_equal, "named step %llu, the record agrees to %llu",
+              (unsigned long long)r.first_step, (unsigned long long)r.last_equal);
+    CHECK(!r.pinned && r.reexecuted && r.rerun_from == 1200);
+    CHECK(r.reproduced_a && !r.reproduced_b && r.unreproduced_b == 1210);
+    CHECK(r.state_valid && r.state_from_snapshots && r.state.step_a == 1800);
+    char *report = bisect_report(&r);
+    char expected[1400];
+    snprintf(expected, sizeof expected, "\nnote: re-executing %s run 1 does not repeat its recorded hash at "
+             "step 1210: the trace does not describe its run (a changed scene file or build?)\n"
+             "FIRST DIFFERING STEP: in (1230, 1240] (not pinned further)\n", path);
+    CHECK_MSG(strstr(report, expected), "%s", report);
+    free(report);
+    dt_test_report("re-execution parts at 1205, the record at 1240: bracket (1230, 1240], B unrepeated at 1210");
+}
+
+/* Fields from a re-execution of a non-deterministic run at a step it did
+** not record are not the record's: bisect says so (docs/bisect.md). */
+static void warns_when_fields_are_not_the_record(void)
+{
+    dt_run_options nondet = {.threads = 1, .nondeterministic = true};
+    char base[1024], path[1024];
+    CHECK(record_b_with(base, sizeof base, "nondet-base.db", 10, NULL, &nondet) == 0);
+    CHECK(record_b_with(path, sizeof path, "nondet-flipped.db", 10, "617:0:vx", &nondet) == 0);
+    dt_bisect_result r;
+    dt_error err;
+    CHECK_MSG(dt_bisect_bitwise(base, path, NULL, &r, &err) == 0, "%s", err.message);
+    /* one worker accumulates in one order: the re-executions repeat their records */
+    CHECK(r.pinned && r.first_step == 617 && r.reproduced_a && r.reproduced_b);
+    CHECK(r.state_valid && !r.state_from_snapshots && r.unconfirmed_a && r.unconfirmed_b);
+    char *report = bisect_report(&r);
+    const char *paths[2] = {base, path};
+    for (int k = 0; k < 2; k++) {
+        char expected[1400];
+        snprintf(expected, sizeof expected, "\nwarning: the fields of %s run 1 at step 617 come from a fresh "
+                 "re-execution, not from its record: a non-deterministic run does not repeat its bits, and it "
+                 "recorded no hash at that step to confirm them\n", paths[k]);
+        CHECK_MSG(strstr(report, expected), "%s", report);
+    }
+    free(report);
+    dt_test_report("non-deterministic runs, stride 10: step 617 pinned, its fields marked unconfirmed");
 }
 
 static void replay_of_a_perturbed_run_reports_its_step(void)
@@ -239,5 +319,6 @@ static void diff_verdicts_agree_with_the_report(void)
 
 DT_TESTS(DT_TEST(ulp_distance), DT_TEST(perturbation_specs_and_messages),
          DT_TEST(names_the_perturbed_step_particle_and_field),
+         DT_TEST(never_names_a_step_the_record_proves_equal), DT_TEST(warns_when_fields_are_not_the_record),
          DT_TEST(replay_of_a_perturbed_run_reports_its_step), DT_TEST(diff_verdicts),
          DT_TEST(diff_verdicts_agree_with_the_report))
