@@ -142,6 +142,18 @@ def test_replay_finds_what_only_re_execution_can(tmp):
                 "--replay", "--threads", "2")
 
 
+def test_a_non_deterministic_run_is_not_replayed(tmp):
+    # its bits need not repeat: its record is checked, its re-execution is not judged
+    path = os.path.join(tmp, "nondet.db")
+    run("run", os.path.join(SOURCE, "scenes", "B-shear-collision.json"), "--case", "mu0.3-e1", "--steps", "300",
+        "--nondeterministic", "--threads", "2", "--hash-stride", "7", "--snapshot-every", "100", "--trace", path,
+        "--quiet")
+    code, lines, err = verify(path, "--replay")
+    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 44 steps rows (every 7 steps, 0 to 300, " \
+        "no gap); 4 snapshots (every 100 steps) restored, 2 hashing to their step's recorded hash; not replayed: " \
+        "a non-deterministic run does not repeat its bits", (code, lines, err)
+
+
 def test_integrity_check_is_the_full_one(tmp):
     # an index out of order that PRAGMA quick_check does not look for
     path = os.path.join(tmp, "index.db")
