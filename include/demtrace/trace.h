@@ -119,6 +119,9 @@ const char *dt_hash_group_name(int group);
 ** step header (counts)" when none is). */
 void dt_hash_group_list(unsigned groups, char *out, size_t size);
 
+/* The row of `step` among `count` rows in increasing step order, or NULL. */
+const dt_step_hash *dt_step_hash_find(const dt_step_hash *rows, size_t count, uint64_t step);
+
 /* Recorded hashes with first <= step <= last, by step (malloc'd). */
 int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,
                          dt_step_hash **out, size_t *count, dt_error *err);

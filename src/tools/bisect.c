@@ -133,13 +133,7 @@ static int read_all(dt_rerun *r, recorded *out, dt_error *err)
 /* The recorded hash of `step`, or NULL. */
 static const dt_step_hash *find(const recorded *r, uint64_t step)
 {
-    size_t lo = 0, hi = r->count;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (r->hashes[mid].step < step) lo = mid + 1;
-        else hi = mid;
-    }
-    return lo < r->count && r->hashes[lo].step == step ? &r->hashes[lo] : NULL;
+    return dt_step_hash_find(r->hashes, r->count, step);
 }
 
 static unsigned groups_differ(const uint64_t *a, const uint64_t *b)
@@ -183,11 +177,11 @@ static void check_reproduced(const recorded *rec, const dt_state_hash *h, bool *
     }
 }
 
-/* Step both runs from their common snapshot to `to`, the first recorded
-** step that differs, and pin the first step after `before` whose hashes
-** differ. The record shows both runs equal up to `before`, so a difference
-** at or before it is the re-execution's own (a non-deterministic run need
-** not repeat itself), and the first differing step must lie after it.
+/* Step both runs from their common snapshot at or before `before` to
+** `to`, the first recorded step that differs, and pin the first step whose
+** hashes differ after the last recorded step where both agree: the record
+** shows them equal there, so a difference at or before it is the
+** re-executions' own (a non-deterministic run need not repeat itself).
 ** Stepping on to `to` checks the pinned step's re-executions against the
 ** recorded hashes on both sides of it; a run that does not repeat one
 ** unpins it. */
@@ -216,7 +210,8 @@ static int pin(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorded *rb,
             out->first_groups = out->recorded_groups;
             return 0;
         }
-        if (!out->pinned && ha.step > before && ha.state != hb.state) {
+        bool proven_equal = out->has_equal && ha.step <= out->last_equal;
+        if (!out->pinned && !proven_equal && ha.state != hb.state) {
             out->pinned = true;
             out->first_step = ha.step;
             out->first_groups = groups_differ(ha.group, hb.group);

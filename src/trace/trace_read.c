@@ -205,6 +205,17 @@ static int decode_step_hash(sqlite3_stmt *st, void *item, void *context, dt_erro
     return 0;
 }
 
+const dt_step_hash *dt_step_hash_find(const dt_step_hash *rows, size_t count, uint64_t step)
+{
+    size_t lo = 0, hi = count;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (rows[mid].step < step) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo < count && rows[lo].step == step ? &rows[lo] : NULL;
+}
+
 int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,
                          dt_step_hash **out, size_t *count, dt_error *err)
 {

@@ -266,18 +266,6 @@ static int check_steps(run_check *c, dt_verify_run *v, dt_error *err)
     return found;
 }
 
-/* The row of `step`, or NULL. */
-static const dt_step_hash *hash_row(const run_check *c, uint64_t step)
-{
-    size_t lo = 0, hi = c->hash_count;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (c->hashes[mid].step < step) lo = mid + 1;
-        else hi = mid;
-    }
-    return lo < c->hash_count && c->hashes[lo].step == step ? &c->hashes[lo] : NULL;
-}
-
 /* Restore the snapshot at `step` into a fresh world, as replay and resume
 ** do, so that a restore's every check runs; then its step and hash. */
 static int check_snapshot(run_check *c, uint64_t step, dt_verify_run *v, dt_error *err)
@@ -300,7 +288,7 @@ static int check_snapshot(run_check *c, uint64_t step, dt_verify_run *v, dt_erro
     free(blob);
     if (found == 0 && w->step != step)
         found = fail(v, "snapshot at step %" PRIu64 " holds the state of step %" PRIu64, step, w->step);
-    const dt_step_hash *row = found == 0 ? hash_row(c, step) : NULL;
+    const dt_step_hash *row = found == 0 ? dt_step_hash_find(c->hashes, c->hash_count, step) : NULL;
     dt_state_hash h;
     if (row && dt_state_hash_compute(w, &h)) found = dt_fail(err, DT_ERR_INTERNAL, "verify: out of memory");
     else if (row) {
