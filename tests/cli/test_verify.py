@@ -2,11 +2,14 @@
 verifies, replay included, and is left unchanged; copies damaged one way
 each (bytes overwritten inside a snapshot blob, a deleted steps row, a
 tampered group hash, a snapshot of another particle count, ...) fail with
-the damage named, exit status 1, and are left unchanged too.
+the damage named, exit status 1, and are left unchanged too. A killed run,
+a run the validity checks stopped and a non-deterministic run verify as
+what they are.
 
 The expected verdicts of the goldens are counted here from their tables
 with Python's sqlite3, not taken from demtrace."""
 import hashlib
+import json
 import os
 import shutil
 import sqlite3
@@ -152,6 +155,34 @@ def test_a_non_deterministic_run_is_not_replayed(tmp):
     assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 44 steps rows (every 7 steps, 0 to 300, " \
         "no gap); 4 snapshots (every 100 steps) restored, 2 hashing to their step's recorded hash; not replayed: " \
         "a non-deterministic run does not repeat its bits", (code, lines, err)
+
+
+def test_a_stopped_run_verifies(tmp):
+    # a run the validity checks stopped: its last good state's snapshot is off
+    # the interval, and its final state (not worth resuming) has none
+    from test_robustness import BLOW_UP
+    with open(os.path.join(tmp, "blow.json"), "w") as f:
+        json.dump(BLOW_UP, f)
+    code, out, err = run("run", "blow.json", "--trace", "blow.db", "--quiet", cwd=tmp, check=False)
+    assert code == 1, (code, err)
+    code, lines, err = verify(os.path.join(tmp, "blow.db"), "--replay")
+    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 641 steps rows (every 1 step, 0 to 640, " \
+        "no gap); 2 snapshots (every 1000 steps) restored, 2 hashing to their step's recorded hash; replayed from " \
+        "each of its snapshots: 642 hash checks agree", (code, lines, err)
+
+
+def test_a_killed_run_verifies(tmp):
+    # as a kill leaves it: no end, no stats, rows up to the last commit; its
+    # last step is its last row, and it needs no final snapshot
+    path = damaged(tmp, "killed.db", "UPDATE runs SET status = 'running', ended_utc = NULL; DELETE FROM stats; "
+                   "DELETE FROM steps WHERE step > 1234; DELETE FROM snapshots WHERE step > 1000")
+    code, lines, err = verify(path)
+    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 1235 steps rows (every 1 step, 0 to 1234, " \
+        "no gap); 3 snapshots (every 500 steps) restored, 3 hashing to their step's recorded hash; not replayed", \
+        (code, lines, err)
+    # the same rows with an end recorded lack the final step's row and snapshot
+    path = damaged(tmp, "ended.db", "DELETE FROM steps WHERE step > 1234; DELETE FROM snapshots WHERE step > 1000")
+    expect_fail(path, "FAIL: no steps row at step 1235: a gap in the record (a hash every 1 step from 0 to 2000)")
 
 
 def test_integrity_check_is_the_full_one(tmp):
