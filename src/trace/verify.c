@@ -72,35 +72,43 @@ static const column_type run_columns[] = {
     {"cpu_model", "text", false}, {"command_line", "text", false}, {"started_utc", "text", false},
     {"ended_utc", "text", true}, {"status", "text", false}, {"resumed", "integer", false},
 };
-#define RUN_COLUMNS ((int)(sizeof run_columns / sizeof run_columns[0]))
 
-/* Every column of the run's rows of `table` (the runs row itself, or its
-** rows by step) of its type: SQLite stores what it is given whatever a
-** column's declared type, and the reader would take a text hash for 0. */
-static int check_types(dt_store *s, const char *table, const column_type *columns, int count,
-                       int64_t run, dt_verify_run *v, dt_error *err)
+/* A table of a run's rows, its columns and the column that names a row
+** in a message: "id" (the runs row itself), "step" or "name". */
+typedef struct table_types {
+    const char *table, *key;
+    const column_type *columns;
+    int count;
+} table_types;
+
+/* Every column of the run's rows of a table of its type: SQLite stores what
+** it is given whatever a column's declared type, and the reader would take
+** a text hash for 0. */
+static int check_types(dt_store *s, const table_types *t, int64_t run, dt_verify_run *v, dt_error *err)
 {
-    bool by_step = strcmp(table, "runs") != 0;
+    bool runs = strcmp(t->key, "id") == 0;
     char sql[2048];
-    int used = snprintf(sql, sizeof sql, "SELECT %s", by_step ? "step" : "id");
-    for (int c = 0; c < count; c++)
-        used += snprintf(sql + used, sizeof sql - (size_t)used, ", typeof(%s)", columns[c].name);
-    snprintf(sql + used, sizeof sql - (size_t)used, " FROM %s WHERE %s = ?1 ORDER BY 1", table,
-             by_step ? "run" : "id");
+    int used = snprintf(sql, sizeof sql, "SELECT %s", t->key);
+    for (int c = 0; c < t->count; c++)
+        used += snprintf(sql + used, sizeof sql - (size_t)used, ", typeof(%s)", t->columns[c].name);
+    snprintf(sql + used, sizeof sql - (size_t)used, " FROM %s WHERE %s = ?1 ORDER BY 1", t->table,
+             runs ? "id" : "run");
     sqlite3_stmt *st;
     if (dt_store_prepare(s, &st, sql, err)) return -1;
     const char *doing = "checking the column types";
     int found = 0;
     int row = dt_store_query(s, st, doing, err, "i", run);
     for (; row > 0 && !found; row = dt_store_next(s, st, doing, err)) {
-        for (int c = 0; c < count && !found; c++) {
+        for (int c = 0; c < t->count && !found; c++) {
+            const column_type *column = &t->columns[c];
             const char *type = dt_store_text(st, 1 + c);
-            if (strcmp(type, columns[c].type) == 0 || (columns[c].nullable && strcmp(type, "null") == 0))
+            if (strcmp(type, column->type) == 0 || (column->nullable && strcmp(type, "null") == 0))
                 continue;
-            char which[64] = "";
-            if (by_step) snprintf(which, sizeof which, " at step %lld", sqlite3_column_int64(st, 0));
-            found = fail(v, "%s row%s: %s is %s, expected %s%s", table, which, columns[c].name, type,
-                         strcmp(columns[c].type, "integer") == 0 ? "an " : "", columns[c].type);
+            char which[160] = "";
+            if (strcmp(t->key, "step") == 0) snprintf(which, sizeof which, " at step %s", dt_store_text(st, 0));
+            else if (!runs) snprintf(which, sizeof which, " %.120s", dt_store_text(st, 0));
+            found = fail(v, "%s row%s: %s is %s, expected %s%s", t->table, which, column->name, type,
+                         strcmp(column->type, "integer") == 0 ? "an " : "", column->type);
         }
     }
     sqlite3_finalize(st);
@@ -218,8 +226,26 @@ static const column_type snapshot_columns[] = {
     {"step", "integer", false}, {"time", "real", false}, {"format", "integer", false}, {"raw_size", "integer", false},
     {"data", "blob", false},
 };
-#define STEP_COLUMNS ((int)(sizeof step_columns / sizeof step_columns[0]))
-#define SNAPSHOT_COLUMNS ((int)(sizeof snapshot_columns / sizeof snapshot_columns[0]))
+static const column_type kpi_series_columns[] = {
+    {"step", "integer", false}, {"time", "real", false}, {"name", "text", false}, {"value", "real", true},
+};
+static const column_type kpi_final_columns[] = {
+    {"name", "text", false}, {"value", "real", true}, {"details", "text", true},
+};
+static const column_type event_columns[] = {
+    {"step", "integer", false}, {"time", "real", false}, {"kind", "text", false}, {"message", "text", false},
+};
+static const column_type stat_columns[] = {{"name", "text", false}, {"value", "integer", false}};
+
+#define TABLE(name, key, columns) {name, key, columns, (int)(sizeof columns / sizeof columns[0])}
+static const table_types runs_table = TABLE("runs", "id", run_columns);
+static const table_types steps_table = TABLE("steps", "step", step_columns);
+static const table_types snapshots_table = TABLE("snapshots", "step", snapshot_columns);
+/* the rows the checks below read no further */
+static const table_types other_tables[] = {
+    TABLE("kpi_series", "step", kpi_series_columns), TABLE("kpi_final", "name", kpi_final_columns),
+    TABLE("events", "step", event_columns), TABLE("stats", "name", stat_columns),
+};
 
 /* ---- a run ------------------------------------------------------------ */
 
@@ -243,7 +269,7 @@ typedef struct run_check {
 static int check_steps(run_check *c, dt_verify_run *v, dt_error *err)
 {
     dt_store *s = &c->trace->store;
-    int found = check_types(s, "steps", step_columns, STEP_COLUMNS, c->info.id, v, err);
+    int found = check_types(s, &steps_table, c->info.id, v, err);
     if (found) return found;
     if (dt_trace_read_hashes(c->trace, c->info.id, 0, UINT64_MAX, &c->hashes, &c->hash_count, err))
         return -1;
@@ -307,7 +333,7 @@ static int check_snapshot(run_check *c, uint64_t step, dt_verify_run *v, dt_erro
 static int check_snapshots(run_check *c, dt_verify_run *v, dt_error *err)
 {
     dt_store *s = &c->trace->store;
-    int found = check_types(s, "snapshots", snapshot_columns, SNAPSHOT_COLUMNS, c->info.id, v, err);
+    int found = check_types(s, &snapshots_table, c->info.id, v, err);
     if (found) return found;
     sqlite3_stmt *st;
     if (dt_store_prepare(s, &st, "SELECT step, time, format FROM snapshots WHERE run = ?1 ORDER BY step",
@@ -393,7 +419,7 @@ static void verified(const run_check *c, dt_verify_run *v)
         snprintf(replay, sizeof replay, "replayed from each of its snapshots: %" PRIu64 " hash checks agree",
                  c->replayed_hashes);
     v->outcome = DT_VERIFY_OK;
-    snprintf(v->verdict, sizeof v->verdict, "verified: runs row complete; %s; %s; %s", hashes, snapshots,
+    snprintf(v->verdict, sizeof v->verdict, "verified: every row well-formed; %s; %s; %s", hashes, snapshots,
              replay);
 }
 
@@ -404,7 +430,7 @@ static int verify_run(dt_trace *trace, const char *path, int64_t id, const dt_ve
     run_check c = {.trace = trace, .o = o};
     dt_scene_init(&c.scene);
     v->id = id;
-    int found = check_types(s, "runs", run_columns, RUN_COLUMNS, id, v, err);
+    int found = check_types(s, &runs_table, id, v, err);
     if (found == 0 && dt_store_read_run(s, id, &c.info, err)) {
         /* what the reader refuses in a row whose types are right */
         found = err->code == DT_ERR_INTERNAL ? -1 : fail(v, "%s", run_message(err->message, path, id));
@@ -412,6 +438,8 @@ static int verify_run(dt_trace *trace, const char *path, int64_t id, const dt_ve
     if (found == 0) found = check_run_values(s, &c.info, v, err);
     if (found == 0) found = last_step(s, &c.info, &c.last, &c.ended, v, err);
     if (found == 0) found = check_steps(&c, v, err);
+    for (size_t k = 0; found == 0 && k < sizeof other_tables / sizeof other_tables[0]; k++)
+        found = check_types(s, &other_tables[k], id, v, err);
     if (found == 0 && o->scene) {
         c.use = o->scene;
     } else if (found == 0 && !c.info.scene_text) {

@@ -48,7 +48,7 @@ def expected_verdict(path):
                      for a, b in zip(bounds, bounds[1:]))
     finally:
         db.close()
-    return (f"run 1: verified: runs row complete; {rows} steps rows (every {stride} step{'' if stride == 1 else 's'}, "
+    return (f"run 1: verified: every row well-formed; {rows} steps rows (every {stride} step{'' if stride == 1 else 's'}, "
             f"0 to {last}, no gap); {snapshots} snapshots (every {every} steps) restored, {snapshots} hashing to "
             f"their step's recorded hash; replayed from each of its snapshots: {checks} hash checks agree")
 
@@ -128,6 +128,8 @@ def test_damage_is_named(tmp):
          "FAIL: steps row at step 7: contacts_hash is text, expected an integer"),
         ("text-blob.db", "UPDATE snapshots SET data = CAST(data AS TEXT) WHERE step = 500", B,
          "FAIL: snapshots row at step 500: data is text, expected blob"),
+        ("kpi.db", "UPDATE kpi_series SET value = 'n/a' WHERE step = 40 AND name = 'contact.normal_force'", B,
+         "FAIL: kpi_series row at step 40: value is text, expected real"),
         ("threads.db", "UPDATE runs SET threads = 0", B, "FAIL: runs row: threads is 0, expected at least 1"),
         ("ended.db", "UPDATE runs SET ended_utc = NULL", B, "FAIL: runs row: status completed without an end time"),
     ]
@@ -152,7 +154,7 @@ def test_a_non_deterministic_run_is_not_replayed(tmp):
         "--nondeterministic", "--threads", "2", "--hash-stride", "7", "--snapshot-every", "100", "--trace", path,
         "--quiet")
     code, lines, err = verify(path, "--replay")
-    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 44 steps rows (every 7 steps, 0 to 300, " \
+    assert code == 0 and lines[-1] == "run 1: verified: every row well-formed; 44 steps rows (every 7 steps, 0 to 300, " \
         "no gap); 4 snapshots (every 100 steps) restored, 2 hashing to their step's recorded hash; not replayed: " \
         "a non-deterministic run does not repeat its bits", (code, lines, err)
 
@@ -166,7 +168,7 @@ def test_a_stopped_run_verifies(tmp):
     code, out, err = run("run", "blow.json", "--trace", "blow.db", "--quiet", cwd=tmp, check=False)
     assert code == 1, (code, err)
     code, lines, err = verify(os.path.join(tmp, "blow.db"), "--replay")
-    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 641 steps rows (every 1 step, 0 to 640, " \
+    assert code == 0 and lines[-1] == "run 1: verified: every row well-formed; 641 steps rows (every 1 step, 0 to 640, " \
         "no gap); 2 snapshots (every 1000 steps) restored, 2 hashing to their step's recorded hash; replayed from " \
         "each of its snapshots: 642 hash checks agree", (code, lines, err)
 
@@ -177,7 +179,7 @@ def test_a_killed_run_verifies(tmp):
     path = damaged(tmp, "killed.db", "UPDATE runs SET status = 'running', ended_utc = NULL; DELETE FROM stats; "
                    "DELETE FROM steps WHERE step > 1234; DELETE FROM snapshots WHERE step > 1000")
     code, lines, err = verify(path)
-    assert code == 0 and lines[-1] == "run 1: verified: runs row complete; 1235 steps rows (every 1 step, 0 to 1234, " \
+    assert code == 0 and lines[-1] == "run 1: verified: every row well-formed; 1235 steps rows (every 1 step, 0 to 1234, " \
         "no gap); 3 snapshots (every 500 steps) restored, 3 hashing to their step's recorded hash; not replayed", \
         (code, lines, err)
     # the same rows with an end recorded lack the final step's row and snapshot
