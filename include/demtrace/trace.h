@@ -122,6 +122,9 @@ const char *dt_hash_group_name(int group);
 ** step header (counts)" when none is). */
 void dt_hash_group_list(unsigned groups, char *out, size_t size);
 
+/* The row of `step` among `count` rows in increasing step order, or NULL. */
+const dt_step_hash *dt_step_hash_find(const dt_step_hash *rows, size_t count, uint64_t step);
+
 /* Recorded hashes with first <= step <= last, by step (malloc'd). */
 int dt_trace_read_hashes(dt_trace *trace, int64_t run, uint64_t first, uint64_t last,
                          dt_step_hash **out, size_t *count, dt_error *err);
@@ -182,18 +185,22 @@ typedef struct dt_replay_report {
     uint64_t snapshot_step;    /* where the replay started */
     uint64_t last_step;        /* the last step executed */
     uint64_t hashes_checked;
-    bool mismatch;
+    bool mismatch;             /* a step disagrees with the record, or has no row */
     uint64_t mismatch_step;
     unsigned groups_differ;    /* bit g: group g differs (dt_hash_group_name) */
+    bool record_damaged;       /* the row disagrees with itself, or is missing */
+    bool missing_row;          /* mismatch_step is on the hash stride and has no row */
     uint64_t expected, actual; /* the step hashes at mismatch_step */
     bool same_build;           /* the trace was written by this build */
     double seconds;            /* wall-clock */
 } dt_replay_report;
 
 /* Re-execute run `run` (0: the trace's only or last run) from its snapshot
-** at or before from_step and verify every recorded hash. Returns 0 when all
-** agree; -1 with DT_ERR_MISMATCH (and the report filled) at the first step
-** that differs; -1 with another code when the replay could not run. */
+** at or before from_step and verify every recorded hash: the step hash and
+** each group hash, and that every step on the hash stride has its row.
+** Returns 0 when all agree; -1 with DT_ERR_MISMATCH (and the report filled)
+** at the first step that differs or has no row; -1 with another code when
+** the replay could not run. */
 int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay_report *out,
                     dt_error *err);
 int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *options,
@@ -213,6 +220,47 @@ typedef struct dt_resume_options {
 ** so is a rebuilt state whose hash is not the one recorded at its step. */
 int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
                     uint64_t *resumed_from, dt_error *err);
+
+/* ---- verify ------------------------------------------------------------- */
+
+typedef struct dt_verify_options {
+    int64_t run;               /* 0: every run of the trace */
+    bool replay;               /* re-execute every snapshot interval against the record */
+    int threads;               /* worker threads of the worlds built (restores, replay); 0: as recorded */
+    const dt_scene *scene;     /* NULL: each run's recorded scene text */
+} dt_verify_options;
+
+typedef enum dt_verify_outcome {
+    DT_VERIFY_OK,              /* every check passed */
+    DT_VERIFY_FAIL,            /* the first damage found is in `verdict` */
+    DT_VERIFY_UNCHECKED        /* the checks cannot run (a scene built in code) */
+} dt_verify_outcome;
+
+typedef struct dt_verify_run {
+    int64_t id;
+    dt_verify_outcome outcome;
+    char verdict[1200];        /* "verified: ...", "FAIL: ...", "NOT VERIFIED: ..." */
+} dt_verify_run;
+
+typedef struct dt_verify_report {
+    bool integrity_ok;         /* PRAGMA integrity_check said "ok" */
+    char integrity[600];       /* its verdict line (without the file name) */
+    dt_verify_run *runs;       /* malloc'd; none when the integrity check failed */
+    int run_count;
+} dt_verify_report;
+
+/* Check a trace without changing it: SQLite's integrity check, each run's
+** row, its steps rows (types, times, every hash_stride-th step from 0 to
+** the last step, nothing off the stride), its snapshots (every
+** snapshot_every-th step and the final one, each decoded and checked as a
+** restore checks it, holding its row's step and hashing to the step's
+** recorded hash) and, with `replay`, every snapshot interval re-executed
+** against the recorded hashes (one after the other). Returns 0 with the
+** report filled (the verdicts say pass or fail), or -1 when the file cannot
+** be read as a trace or the run does not exist. */
+int dt_trace_verify(const char *path, const dt_verify_options *options, dt_verify_report *out,
+                    dt_error *err);
+void dt_verify_report_free(dt_verify_report *report);
 
 /* ---- reports ------------------------------------------------------------ */
 
