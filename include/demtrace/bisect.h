@@ -111,6 +111,10 @@ typedef struct dt_run_summary {
     char build[1024];                 /* version, compiler, build type, flags */
     char cpu[256];
     char status[128];
+    /* the trace records a perturbation, a bit flipped on purpose
+    ** (include/demtrace/perturb.h); the first one's step */
+    bool perturbed;
+    uint64_t perturbed_step;
 } dt_run_summary;
 
 typedef struct dt_bisect_result {

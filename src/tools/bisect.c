@@ -46,6 +46,8 @@ void dt_run_summary_fill(dt_run_summary *s, const dt_rerun *r)
              i->build_compiler, i->build_type, i->build_flags);
     snprintf(s->cpu, sizeof s->cpu, "%s", i->cpu_model);
     snprintf(s->status, sizeof s->status, "%s", i->status);
+    s->perturbed = r->perturb_count > 0;
+    s->perturbed_step = s->perturbed ? r->perturb[0].step : 0;
 }
 
 bool dt_runs_same_build(const dt_trace_run_info *a, const dt_trace_run_info *b)

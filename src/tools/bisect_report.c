@@ -120,6 +120,13 @@ void dt_bisect_print(FILE *to, const dt_bisect_result *r)
     if (!r->differ) {
         fprintf(to, "IDENTICAL: every common recorded step has the same state hash%s\n",
                 r->same_steps ? "" : " (only the steps both recorded were compared)");
+        const dt_run_summary *flipped[2] = {&r->a, &r->b};
+        for (int k = 0; k < 2; k++)
+            if (flipped[k]->perturbed)
+                fprintf(to, "but run %c records a perturbation after step %" PRIu64 " (event \"%s\"): "
+                        "no recorded hash shows the flipped bit (it healed between two recorded steps, "
+                        "or came after the last), so the states differed where none was recorded\n",
+                        "AB"[k], flipped[k]->perturbed_step, DT_PERTURBATION_EVENT);
         return;
     }
     char groups[128];

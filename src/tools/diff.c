@@ -199,6 +199,20 @@ static void verdict(dt_diff_result *out)
     compared_steps(b, steps, sizeof steps);
     missing_clause(out, missing, sizeof missing);
     bool kpis_equal = !missing[0] && out->kpis_failed == 0;
+    if (b->a.perturbed || b->b.perturbed) {
+        /* a bit flipped on purpose: whatever the record shows, that run is
+        ** not the other's physics; with equal records the flip healed
+        ** between two recorded steps, which the stride hides */
+        const dt_run_summary *flipped = b->a.perturbed ? &b->a : &b->b;
+        out->pass = false;
+        snprintf(out->verdict, sizeof out->verdict, "FAIL: the %s records a perturbation (a bit flipped on "
+                 "purpose after step %llu, event \"%s\"), so it is not the %s's physics%s",
+                 b->a.perturbed ? "run" : "golden", (unsigned long long)flipped->perturbed_step,
+                 DT_PERTURBATION_EVENT, b->a.perturbed ? "golden" : "run",
+                 out->identical ? "; no recorded hash shows the flipped bit (it healed between two "
+                                  "recorded steps, or came after the last)" : "");
+        return;
+    }
     if (out->identical && out->ends_pass && kpis_equal) {
         out->pass = true;
         char strides[160] = "";

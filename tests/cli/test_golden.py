@@ -131,6 +131,36 @@ def test_a_changed_friction_fails_with_a_readable_report(tmp):
             report("  " + line.strip())
 
 
+def test_a_perturbed_run_never_passes(tmp):
+    """A run whose trace records a perturbation (a bit flipped on purpose)
+    fails against the golden even when every recorded hash agrees: the flip
+    healed between two recorded steps, which a hash stride hides, and the
+    event is the only trace of it, and bisect, finding the records equal,
+    says so. The copy of the golden with the event added is that run's
+    record."""
+    golden = os.path.join(GOLDEN, "B-shear-collision-mu0.3-e1.db")
+    healed = os.path.join(tmp, "healed.db")
+    shutil.copy(golden, healed)
+    db = sqlite3.connect(healed)
+    db.execute("INSERT INTO events (run, step, time, kind, message) VALUES "
+               "(1, 617, 0.03085, 'perturbation', '617:0:vx: flipped the last bit of particle 0''s vx')")
+    db.commit()
+    db.close()
+    code, out = diff(healed, golden)
+    verdict = out.strip().splitlines()[-1]
+    report(verdict)
+    assert code == 1 and verdict == (
+        "FAIL: the run records a perturbation (a bit flipped on purpose after step 617, event "
+        "\"perturbation\"), so it is not the golden's physics; no recorded hash shows the flipped bit (it "
+        "healed between two recorded steps, or came after the last)"), out
+    code, out, _ = run("bisect", healed, golden, check=False)
+    report(out.strip().splitlines()[-1])
+    assert code == 0 and out.strip().endswith(
+        "but run A records a perturbation after step 617 (event \"perturbation\"): no recorded hash shows "
+        "the flipped bit (it healed between two recorded steps, or came after the last), so the states "
+        "differed where none was recorded"), out
+
+
 def relabel_as_another_build(path):
     db = sqlite3.connect(path)
     db.execute("UPDATE runs SET build_compiler = 'clang 99.0'")
