@@ -205,12 +205,17 @@ static void verdict(dt_diff_result *out)
         ** between two recorded steps, which the stride hides */
         const dt_run_summary *flipped = b->a.perturbed ? &b->a : &b->b;
         out->pass = false;
+        char shown[160];
+        if (out->identical)
+            snprintf(shown, sizeof shown, "; no recorded hash shows the flipped bit (it healed between two "
+                     "recorded steps, or came after the last)");
+        else
+            snprintf(shown, sizeof shown, "; the bits differ first at step %llu",
+                     (unsigned long long)b->first_step);
         snprintf(out->verdict, sizeof out->verdict, "FAIL: the %s records a perturbation (a bit flipped on "
                  "purpose after step %llu, event \"%s\"), so it is not the %s's physics%s",
                  b->a.perturbed ? "run" : "golden", (unsigned long long)flipped->perturbed_step,
-                 DT_PERTURBATION_EVENT, b->a.perturbed ? "golden" : "run",
-                 out->identical ? "; no recorded hash shows the flipped bit (it healed between two "
-                                  "recorded steps, or came after the last)" : "");
+                 DT_PERTURBATION_EVENT, b->a.perturbed ? "golden" : "run", shown);
         return;
     }
     if (out->identical && out->ends_pass && kpis_equal) {

@@ -260,7 +260,9 @@ static void diff_verdicts(void)
     CHECK(record_b(path, sizeof path, "moved.db", 1, "617:0:y") == 0);
     CHECK(dt_diff_run(path, base, NULL, &r, &err) == 0);
     CHECK(!r.identical && r.judged_by_bits && !r.pass && r.bits.first_step == 617);
-    CHECK(strncmp(r.verdict, "FAIL: the bits differ on the golden's own build", 47) == 0);
+    CHECK_MSG(strcmp(r.verdict, "FAIL: the run records a perturbation (a bit flipped on purpose after step "
+                     "617, event \"perturbation\"), so it is not the golden's physics; the bits differ first "
+                     "at step 617") == 0, "%s", r.verdict);
     dt_test_report("one bit at step 617: %s", r.verdict);
 }
 
