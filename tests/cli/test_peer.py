@@ -155,20 +155,30 @@ def deck(tmp, scene_file, code, case=None, *sets):
     return folder
 
 
-def peak_force(tmp, folder, code):
+def peer_series(tmp, folder, code):
+    """The peer's dump of `folder` as demtrace's CSV series."""
     series_csv = os.path.join(tmp, f"{code}.csv")
     run("import", os.path.join(folder, "out.dump"), "--code", code, "--csv", series_csv)
-    return max(-f for f in read_csv(series_csv)["particle[0].fx"])
+    return read_csv(series_csv)
 
 
-def demtrace_peak(tmp, case, convention, *sets):
-    out = os.path.join(tmp, f"a-{convention}.csv")
+def demtrace_series(tmp, case, convention, *sets):
+    """Scene A's case in demtrace under `convention`, with --set settings."""
+    out = os.path.join(tmp, f"demtrace-{len(os.listdir(tmp))}.csv")
     args = ["run", scene("A-normal-collision.json"), "--case", case, "--set", f"convention={convention}",
             "--no-trace", "--quiet", "--csv", out]
     for s in sets:
         args += ["--set", s]
     run(*args)
-    return max(read_csv(out)["contact.normal_force"])
+    return read_csv(out)
+
+
+def peer_peak(series):
+    return max(-f for f in series["particle[0].fx"])
+
+
+def rebound(series):
+    return -series["particle[0].vx"][-1]
 
 
 def test_liggghts_deck_runs_and_agrees(tmp):
@@ -179,11 +189,12 @@ def test_liggghts_deck_runs_and_agrees(tmp):
     text = open(os.path.join(folder, "in.deck")).read()
     assert "pair_style gran model hertz tangential history\n" in text, text
     run_peer("liggghts", folder)
-    theirs, ours = peak_force(tmp, folder, "liggghts"), demtrace_peak(tmp, "hertz-e0.1", "liggghts")
+    peer, own = peer_series(tmp, folder, "liggghts"), demtrace_series(tmp, "hertz-e0.1", "liggghts")
+    theirs, ours = peer_peak(peer), max(own["contact.normal_force"])
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LIGGGHTS {theirs!r} N, demtrace liggghts {ours!r} N")
     # LIGGGHTS' default (limitForce off) does not clamp: it rebounds at e, as demtrace does
-    theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
+    theirs, ours = rebound(peer), rebound(own)
     report(f"rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s")
     assert abs(theirs - ours) <= 1e-9 * ours and abs(ours - 0.1) < 0.01 * 0.1, (theirs, ours)
 
@@ -196,26 +207,10 @@ def test_lammps_deck_runs_and_agrees(tmp):
     assert re.search(r"pair_coeff \* \* hertz/material 13000000 0\.\d+ 0\.29999999999999999 tangential mindlin "
                      r"NULL 0\.\d+ 0\.10000000000000001 damping tsuji\n", text), text
     run_peer("lmp", folder)
-    theirs = peak_force(tmp, folder, "lammps")
-    ours = demtrace_peak(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")
+    theirs = peer_peak(peer_series(tmp, folder, "lammps"))
+    ours = max(demtrace_series(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")["contact.normal_force"])
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
-
-
-def final_speed(tmp, folder, code):
-    series_csv = os.path.join(tmp, f"{code}-speed.csv")
-    run("import", os.path.join(folder, "out.dump"), "--code", code, "--csv", series_csv)
-    return -read_csv(series_csv)["particle[0].vx"][-1]
-
-
-def demtrace_rebound(tmp, case, convention, *sets):
-    out = os.path.join(tmp, f"rebound-{convention}.csv")
-    args = ["run", scene("A-normal-collision.json"), "--case", case, "--set", f"convention={convention}",
-            "--no-trace", "--quiet", "--csv", out]
-    for s in sets:
-        args += ["--set", s]
-    run(*args)
-    return -read_csv(out)["particle[0].vx"][-1]
 
 
 CLAMP = "interactions[0].clamp_normal_force=true"
@@ -229,8 +224,8 @@ def test_liggghts_deck_honours_the_clamp(tmp):
     text = open(os.path.join(folder, "in.deck")).read()
     assert "pair_style gran model hertz tangential history limitForce on\n" in text, text
     run_peer("liggghts", folder)
-    theirs, ours = final_speed(tmp, folder, "liggghts"), demtrace_rebound(tmp, "hertz-e0.1", "liggghts", CLAMP)
-    free = demtrace_rebound(tmp, "hertz-e0.1", "liggghts")
+    theirs = rebound(peer_series(tmp, folder, "liggghts"))
+    ours, free = (rebound(demtrace_series(tmp, "hertz-e0.1", "liggghts", *sets)) for sets in ((CLAMP,), ()))
     report(f"clamped rebound: LIGGGHTS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
     assert abs(theirs - ours) <= 1e-9 * ours and ours > 2 * free, (theirs, ours, free)
 
@@ -244,8 +239,8 @@ def test_lammps_deck_honours_the_clamp(tmp):
     text = open(os.path.join(folder, "in.deck")).read()
     assert re.search(r"damping tsuji limit_damping\n", text), text
     run_peer("lmp", folder)
-    theirs, ours = final_speed(tmp, folder, "lammps"), demtrace_rebound(tmp, "hertz-e1", "liggghts", *sets)
-    free = demtrace_rebound(tmp, "hertz-e1", "liggghts", sets[1])
+    theirs = rebound(peer_series(tmp, folder, "lammps"))
+    ours, free = (rebound(demtrace_series(tmp, "hertz-e1", "liggghts", *s)) for s in (sets, sets[1:]))
     report(f"clamped rebound: LAMMPS {theirs!r} m/s, demtrace liggghts {ours!r} m/s (unclamped {free:.6f})")
     assert abs(theirs - ours) <= 1e-9 * ours and ours > free, (theirs, ours, free)
 

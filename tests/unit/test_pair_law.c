@@ -187,6 +187,26 @@ static void build_scene(const law_case *k, dt_scene *s)
     }
 }
 
+/* The case's scene in *s and its world, or NULL (said) when it cannot be
+** made; pair_close frees both. */
+static dt_world *pair_world(const law_case *k, dt_scene *s)
+{
+    build_scene(k, s);
+    dt_error err;
+    dt_world *w = dt_world_create(s, NULL, &err);
+    if (!w) {
+        printf("  %s: %s\n", k->label, err.message);
+        dt_scene_free(s);
+    }
+    return w;
+}
+
+static void pair_close(dt_world *w, dt_scene *s)
+{
+    dt_world_destroy(w);
+    dt_scene_free(s);
+}
+
 static void slot_of(const dt_world *w, law_result *out)
 {
     const dt_contact_list *pp = &w->pp;
@@ -237,14 +257,12 @@ static void law_matches_the_reference(void)
         law_result ref, got;
         reference_law(k, &ref);
         dt_scene s;
-        build_scene(k, &s);
+        dt_world *w = pair_world(k, &s);
+        CHECK(w != NULL);
         dt_error err;
-        dt_world *w = dt_world_create(&s, NULL, &err);
-        CHECK_MSG(w != NULL, "%s", err.message);
         CHECK(dt_world_step(w, &err) == 0 && w->pp.count == 1 && w->pp.touching[0]);
         slot_of(w, &got);
-        dt_world_destroy(w);
-        dt_scene_free(&s);
+        pair_close(w, &s);
         dt_test_report("%s: F_n %.9g N (elastic %.9g), |S| %.6g N, |M| %.6g N m%s%s", k->label, ref.fn_total,
                        ref.fn_elastic, norm(ref.spring), norm(ref.rolling), ref.slides ? ", slides" : "",
                        ref.rolling_capped ? ", rolling capped" : "");
@@ -273,10 +291,9 @@ static void history_is_carried_by_convention(void)
         law_case base = oblique(q ? "liggghts" : "edem", conventions[q], 0.5, 0.5);
         const law_case *k = &base;
         dt_scene s;
-        build_scene(k, &s);
+        dt_world *w = pair_world(k, &s);
+        CHECK(w != NULL);
         dt_error err;
-        dt_world *w = dt_world_create(&s, NULL, &err);
-        CHECK_MSG(w != NULL, "%s", err.message);
         CHECK(dt_world_step(w, &err) == 0);
         double spring[3], moment[3];
         memcpy(spring, w->pp.spring, sizeof spring);
@@ -305,8 +322,7 @@ static void history_is_carried_by_convention(void)
         CHECK(angle_moved > 0.01);  /* the turn moved the history out of its plane */
         CHECK_VEC("carried spring", w->pp.spring, want_spring, 1e-12);
         CHECK_VEC("carried rolling moment", w->pp.rolling, want_moment, 1e-12);
-        dt_world_destroy(w);
-        dt_scene_free(&s);
+        pair_close(w, &s);
     }
 }
 
@@ -325,10 +341,9 @@ static void eepa_limits_stand_on_the_force_above_f_min(void)
     base.eepa = &card;
     const law_case *k = &base;
     dt_scene s;
-    build_scene(k, &s);
+    dt_world *w = pair_world(k, &s);
+    CHECK(w != NULL);
     dt_error err;
-    dt_world *w = dt_world_create(&s, NULL, &err);
-    CHECK_MSG(w != NULL, "%s", err.message);
     CHECK(dt_world_step(w, &err) == 0 && w->pp.touching[0]);
     double f_el = w->pp.fn_elastic[0], f_min = w->pp.eepa[0].f_min;
     double r_eff = k->a.radius * k->b.radius / (k->a.radius + k->b.radius);
@@ -337,8 +352,7 @@ static void eepa_limits_stand_on_the_force_above_f_min(void)
     CHECK(f_min < -0.5);
     CHECK_REL(norm(w->pp.spring), k->friction * (f_el - f_min), 1e-12);
     CHECK_REL(norm(w->pp.rolling), k->rolling_friction * r_eff * (f_el - f_min), 1e-12);
-    dt_world_destroy(w);
-    dt_scene_free(&s);
+    pair_close(w, &s);
 
     /* sticking: the spring of Hertz-Mindlin's k_t scaled by k_sf */
     base.friction = base.rolling_friction = 0.5;
@@ -346,16 +360,14 @@ static void eepa_limits_stand_on_the_force_above_f_min(void)
     hertz.eepa = NULL;
     law_result ref;
     reference_law(&hertz, &ref);
-    build_scene(k, &s);
-    w = dt_world_create(&s, NULL, &err);
-    CHECK_MSG(w != NULL, "%s", err.message);
+    w = pair_world(k, &s);
+    CHECK(w != NULL);
     CHECK(dt_world_step(w, &err) == 0 && w->pp.touching[0]);
     double scaled[3] = {card.tangential_stiffness_factor * ref.spring[0],
                         card.tangential_stiffness_factor * ref.spring[1],
                         card.tangential_stiffness_factor * ref.spring[2]};
     CHECK_VEC("EEPA sticking spring", w->pp.spring, scaled, 1e-12);
-    dt_world_destroy(w);
-    dt_scene_free(&s);
+    pair_close(w, &s);
 }
 
 /* The damping coefficient 2 c_conv beta of each convention, to the bit:
@@ -369,10 +381,8 @@ static void damping_coefficients_are_exact(void)
         law_case base = oblique(dt_convention_name(conventions[q]), conventions[q], 0.5, 0.5);
         const law_case *k = &base;
         dt_scene s;
-        build_scene(k, &s);
-        dt_error err;
-        dt_world *w = dt_world_create(&s, NULL, &err);
-        CHECK_MSG(w != NULL, "%s", err.message);
+        dt_world *w = pair_world(k, &s);
+        CHECK(w != NULL);
         double beta = -log(k->restitution) / sqrt(log(k->restitution) * log(k->restitution) + M_PI * M_PI);
         double c_conv = conventions[q] == DT_CONVENTION_PFC ? 1.0 : sqrt(5.0 / 6.0);
         for (int pair = 0; pair < 4; pair++) {
@@ -381,8 +391,7 @@ static void damping_coefficients_are_exact(void)
                       "%s, pair %d: damping %.17g / %.17g, expected 2 c beta = %.17g", k->label, pair,
                       w->params[pair].damp_normal, w->params[pair].damp_tangential, 2.0 * c_conv * beta);
         }
-        dt_world_destroy(w);
-        dt_scene_free(&s);
+        pair_close(w, &s);
     }
 }
 
