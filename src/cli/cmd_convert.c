@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "demtrace/convert.h"
 #include "demtrace/scene.h"
+#include "engine/out_file.h"
 #include "scene/text.h"
 
 #include <stdio.h>
@@ -77,11 +78,13 @@ int dt_cmd_convert(int argc, char **argv)
         if (!output) {
             fputs(card, stdout);
         } else {
-            FILE *f = fopen(output, "w");
-            if (!f || fputs(card, f) == EOF || fclose(f) != 0)
-                rc = dt_fail(&err, DT_ERR_IO, "%s: cannot write the card", output);
-            else
-                printf("wrote %s\n", output);
+            dt_out_file out;
+            rc = dt_out_file_open(&out, output, "the card", &err);
+            if (rc == 0) {
+                fputs(card, out.f);
+                rc = dt_out_file_commit(&out, &err);
+            }
+            if (rc == 0) printf("wrote %s\n", output);
         }
     }
     free(text);

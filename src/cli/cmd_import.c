@@ -9,6 +9,7 @@
 #include "demtrace/dump.h"
 #include "demtrace/positions.h"
 #include "demtrace/scene.h"
+#include "engine/out_file.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,8 +78,9 @@ static int write_series(const dt_dump *d, const char *path, const char *output, 
     if (atoms > SERIES_MAX_ATOMS)
         return dt_fail(err, DT_ERR_INPUT, "%s: %d atoms; --csv takes at most %d (use --output for a bulk state)",
                        path, atoms, SERIES_MAX_ATOMS);
-    FILE *f = fopen(output, "w");
-    if (!f) return dt_fail(err, DT_ERR_IO, "%s: cannot write", output);
+    dt_out_file out;
+    if (dt_out_file_open(&out, output, "the series", err)) return -1;
+    FILE *f = out.f;
     int type = dt_dump_column(d, "type");
     fputs("step", f);
     for (int a = 0; a < atoms; a++)
@@ -92,7 +94,7 @@ static int write_series(const dt_dump *d, const char *path, const char *output, 
                 if (k != type) fprintf(f, ",%.17g", d->frames[s].values[(size_t)a * (size_t)d->column_count + (size_t)k]);
         fputc('\n', f);
     }
-    if (fclose(f) != 0) return dt_fail(err, DT_ERR_IO, "%s: write failed", output);
+    if (dt_out_file_commit(&out, err)) return -1;
     printf("%s: %d snapshots of %d atoms\n", output, d->frame_count, atoms);
     return 0;
 }

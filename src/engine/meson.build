@@ -1,6 +1,7 @@
 demtrace_sources += files(
   'bytes.c',
   'errors.c',
+  'out_file.c',
   'pool.c',
   'particles.c',
   'walls.c',

@@ -1,20 +1,19 @@
 /*
-** The CSV output: the KPI samples as "step,time,<names>" rows. Written to a
-** temporary file renamed into place at the end, so an interrupted run never
-** leaves a half-written CSV where a good one was.
+** The CSV output: the KPI samples as "step,time,<names>" rows. Written
+** through dt_out_file (a temporary renamed into place at the end), so an
+** interrupted or failed run never leaves a half-written CSV where a good one
+** was, nor the temporary.
 */
 #include "demtrace/run.h"
+#include "engine/out_file.h"
 #include "engine/world_impl.h"
 
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 struct dt_csv_output {
-    char path[1024];
-    char temporary[1040];
-    FILE *file;
+    dt_out_file out;
     bool header_written;
 };
 
@@ -22,11 +21,7 @@ dt_csv_output *dt_csv_output_open(const char *path, dt_error *err)
 {
     dt_csv_output *csv = calloc(1, sizeof *csv);
     if (!csv) { dt_fail(err, DT_ERR_INTERNAL, "out of memory"); return NULL; }
-    snprintf(csv->path, sizeof csv->path, "%s", path);
-    snprintf(csv->temporary, sizeof csv->temporary, "%s.partial", path);
-    csv->file = fopen(csv->temporary, "w");
-    if (!csv->file) {
-        dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", csv->temporary, strerror(errno));
+    if (dt_out_file_open(&csv->out, path, "the CSV", err)) {
         free(csv);
         return NULL;
     }
@@ -37,15 +32,16 @@ static int csv_kpi(void *self, const dt_world *w, const char *const *names, cons
                    dt_error *err)
 {
     dt_csv_output *csv = self;
+    FILE *f = csv->out.f;
     if (!csv->header_written) {
-        fputs("step,time", csv->file);
-        for (int k = 0; k < count; k++) fprintf(csv->file, ",%s", names[k]);
-        fputc('\n', csv->file);
+        fputs("step,time", f);
+        for (int k = 0; k < count; k++) fprintf(f, ",%s", names[k]);
+        fputc('\n', f);
         csv->header_written = true;
     }
-    fprintf(csv->file, "%llu,%.9g", (unsigned long long)w->step, (double)w->step * w->dt);
-    for (int k = 0; k < count; k++) fprintf(csv->file, ",%.17g", values[k]);
-    if (fputc('\n', csv->file) == EOF) return dt_fail(err, DT_ERR_IO, "%s: write failed: %s", csv->temporary, strerror(errno));
+    fprintf(f, "%llu,%.9g", (unsigned long long)w->step, (double)w->step * w->dt);
+    for (int k = 0; k < count; k++) fprintf(f, ",%.17g", values[k]);
+    if (fputc('\n', f) == EOF) return dt_fail_write(err, csv->out.path, csv->out.what, errno);
     return 0;
 }
 
@@ -54,12 +50,7 @@ static int csv_end(void *self, const dt_world *w, const char *status, dt_error *
     (void)w;
     (void)status;
     dt_csv_output *csv = self;
-    int rc = fclose(csv->file);
-    csv->file = NULL;
-    if (rc != 0) return dt_fail(err, DT_ERR_IO, "%s: write failed: %s", csv->temporary, strerror(errno));
-    if (rename(csv->temporary, csv->path) != 0)
-        return dt_fail(err, DT_ERR_IO, "%s: cannot rename into place: %s", csv->path, strerror(errno));
-    return 0;
+    return dt_out_file_commit(&csv->out, err);
 }
 
 dt_output dt_csv_output_make(dt_csv_output *csv)
@@ -70,9 +61,6 @@ dt_output dt_csv_output_make(dt_csv_output *csv)
 void dt_csv_output_close(dt_csv_output *csv)
 {
     if (!csv) return;
-    if (csv->file) {
-        fclose(csv->file);
-        remove(csv->temporary);
-    }
+    dt_out_file_abandon(&csv->out);
     free(csv);
 }

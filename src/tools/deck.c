@@ -3,14 +3,13 @@
 ** checks, the atom types, the timeline of run chunks, the data file with
 ** the exact initial positions and velocities, and the box.
 */
+#include "engine/out_file.h"
 #include "tools/deck_internal.h"
 #include "scene/text.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 static const char *const peer_names[DT_PEER_COUNT] = {"liggghts", "lammps"};
 
@@ -273,8 +272,9 @@ static int write_data(const dt_deck *d, dt_error *err)
     const dt_scene *s = d->scene;
     char path[1024];
     snprintf(path, sizeof path, "%s/data.txt", d->dir);
-    FILE *f = fopen(path, "w");
-    if (!f) return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    dt_out_file out;
+    if (dt_out_file_open(&out, path, "the deck's data", err)) return -1;
+    FILE *f = out.f;
     double lo[3], hi[3];
     box_bounds(d, lo, hi);
     fprintf(f, "demtrace %s%s%s: initial positions and velocities (exact doubles)\n\n", s->name,
@@ -294,8 +294,7 @@ static int write_data(const dt_deck *d, dt_error *err)
         fprintf(f, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", p + 1, q->velocity[0], q->velocity[1],
                 q->velocity[2], q->angular_velocity[0], q->angular_velocity[1], q->angular_velocity[2]);
     }
-    if (fclose(f) != 0) return dt_fail(err, DT_ERR_IO, "%s: write failed", path);
-    return 0;
+    return dt_out_file_commit(&out, err);
 }
 
 static void write_integration(const dt_deck *d, FILE *f)
@@ -333,14 +332,14 @@ int dt_deck_write(const dt_scene *scene, dt_peer_code code, const char *dir, dt_
     if (rc == 0) rc = assign_types(d, err);
     if (rc == 0 && dialect->check) rc = dialect->check(d, err);
     /* only now, so that a refused scene leaves no folder behind */
-    if (rc == 0 && mkdir(dir, 0777) != 0 && errno != EEXIST)
-        rc = dt_fail(err, DT_ERR_IO, "%s: cannot create: %s", dir, strerror(errno));
+    if (rc == 0) rc = dt_make_folder(dir, err);
     if (rc == 0) rc = write_data(d, err);
     build_timeline(d);
     char path[1024];
     snprintf(path, sizeof path, "%s/in.deck", dir);
-    FILE *f = rc == 0 ? fopen(path, "w") : NULL;
-    if (rc == 0 && !f) rc = dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    dt_out_file out = {.f = NULL};
+    if (rc == 0) rc = dt_out_file_open(&out, path, "the deck", err);
+    FILE *f = out.f;
     if (rc == 0) {
         fprintf(f, "# %s%s%s as a %s deck, written by `demtrace deck` (docs/peers.md).\n# Run: %s\n", scene->name,
                 scene->case_name[0] ? ", case " : "", scene->case_name, dialect->name, dialect->program);
@@ -369,7 +368,8 @@ int dt_deck_write(const dt_scene *scene, dt_peer_code code, const char *dir, dt_
             first = d->chunk_end[k];
         }
     }
-    if (f && fclose(f) != 0 && rc == 0) rc = dt_fail(err, DT_ERR_IO, "%s: write failed", path);
+    if (rc == 0) rc = dt_out_file_commit(&out, err);
+    dt_out_file_abandon(&out);
     free(d);
     return rc;
 }

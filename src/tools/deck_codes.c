@@ -5,10 +5,10 @@
 ** pair, primitive walls only). docs/peers.md gives the mapping of each
 ** parameter and why.
 */
+#include "engine/out_file.h"
 #include "tools/deck_internal.h"
 #include "demtrace/convert.h"
 
-#include <errno.h>
 #include <math.h>
 #include <string.h>
 
@@ -100,8 +100,9 @@ static int write_stl(const dt_deck *d, const dt_wall_def *w, dt_error *err)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.stl", d->dir, w->name);
-    FILE *f = fopen(path, "w");
-    if (!f) return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    dt_out_file out;
+    if (dt_out_file_open(&out, path, "the wall's mesh", err)) return -1;
+    FILE *f = out.f;
     const double *n = w->normal, *u = w->axis_u;
     double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
     double corner[4][3];
@@ -119,8 +120,7 @@ static int write_stl(const dt_deck *d, const dt_wall_def *w, dt_error *err)
         fputs("    endloop\n  endfacet\n", f);
     }
     fprintf(f, "endsolid %s\n", w->name);
-    if (fclose(f) != 0) return dt_fail(err, DT_ERR_IO, "%s: write failed", path);
-    return 0;
+    return dt_out_file_commit(&out, err);
 }
 
 static int liggghts_walls(const dt_deck *d, FILE *f, dt_error *err)

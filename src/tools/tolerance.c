@@ -10,11 +10,11 @@
 ** at the same simulated time: their common snapshot times (restored, not
 ** re-executed), which is as fine as the coarser snapshot grid allows.
 */
+#include "engine/out_file.h"
 #include "tools/bisect_internal.h"
 
 #include "tools/state_diff.h"
 
-#include <errno.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdlib.h>
@@ -121,6 +121,7 @@ int dt_bisect_tolerance(const char *path_a, const char *path_b, const dt_bisect_
     dt_trace *ta = NULL, *tb = NULL;
     dt_rerun a, b;
     tolerance_run t = {.out = out};
+    dt_out_file series = {.f = NULL};
     int rc = dt_bisect_open(path_a, path_b, o, &ta, &tb, &a, &b, err);
     if (rc == 0) {
         dt_run_summary_fill(&out->a, &a);
@@ -136,16 +137,15 @@ int dt_bisect_tolerance(const char *path_a, const char *path_b, const dt_bisect_
     }
     if (rc == 0 && o->series_path) {
         snprintf(out->series_path, sizeof out->series_path, "%s", o->series_path);
-        if (!(t.series = fopen(o->series_path, "w")))
-            rc = dt_fail(err, DT_ERR_IO, "%s: cannot write the growth series: %s", o->series_path,
-                         strerror(errno));
-        else
+        rc = dt_out_file_open(&series, o->series_path, "the growth series", err);
+        t.series = series.f;
+        if (rc == 0)
             fprintf(t.series, "step_a,step_b,time_s,position_%s_m,velocity_%s_m_per_s\n",
                     dt_norm_name(o->norm), dt_norm_name(o->norm));
     }
     if (rc == 0) rc = out->same_time_step ? side_by_side(&t, &a, &b, err) : at_common_times(&t, &a, &b, err);
-    if (t.series && fclose(t.series) != 0 && rc == 0)
-        rc = dt_fail(err, DT_ERR_IO, "%s: writing the growth series: %s", o->series_path, strerror(errno));
+    if (t.series && rc == 0) rc = dt_out_file_commit(&series, err);
+    dt_out_file_abandon(&series);
     dt_bisect_close(ta, tb, &a, &b);
     return rc;
 }

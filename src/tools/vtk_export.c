@@ -7,36 +7,13 @@
 */
 #include "demtrace/vtk.h"
 
+#include "engine/out_file.h"
 #include "engine/world_impl.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* A file being written. */
-typedef struct vtk_file {
-    FILE *f;
-    const char *path;
-} vtk_file;
-
-static int open_file(vtk_file *v, const char *path, dt_error *err)
-{
-    v->path = path;
-    v->f = fopen(path, "w");
-    if (!v->f) return dt_fail(err, DT_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
-    return 0;
-}
-
-static int close_file(vtk_file *v, dt_error *err)
-{
-    int failed = ferror(v->f);
-    int saved = errno;
-    if (fclose(v->f) != 0 || failed)
-        return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", v->path, strerror(failed ? saved : errno));
-    return 0;
-}
 
 /* A Float64 array of `components` per tuple, component c of tuple k being
 ** columns[c][k]. */
@@ -82,9 +59,9 @@ static void time_fields(FILE *f, const dt_world *world)
 /* Creates `path` and writes the VTK file's opening up to its <Piece>: the
 ** dataset element of `type` ("UnstructuredGrid", "PolyData") and the state's
 ** time. */
-static int begin_file(vtk_file *v, const char *path, const char *type, const dt_world *world, dt_error *err)
+static int begin_file(dt_out_file *v, const char *path, const char *type, const dt_world *world, dt_error *err)
 {
-    if (open_file(v, path, err)) return -1;
+    if (dt_out_file_open(v, path, "the VTK file", err)) return -1;
     fprintf(v->f, "<?xml version=\"1.0\"?>\n"
                   "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
                   "  <%s>\n", type, type);
@@ -111,7 +88,7 @@ int dt_vtk_write_particles(const dt_world *world, const char *vtu_path, dt_error
     int *contacts = malloc(sizeof(int) * (size_t)(n ? n : 1));
     if (!contacts) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for %d particles", vtu_path, n);
     count_contacts(world, contacts);
-    vtk_file v;
+    dt_out_file v;
     if (begin_file(&v, vtu_path, "UnstructuredGrid", world, err)) {
         free(contacts);
         return -1;
@@ -132,7 +109,7 @@ int dt_vtk_write_particles(const dt_world *world, const char *vtu_path, dt_error
     integers(f, "UInt8", "types", n, vertex_type, NULL);
     fputs("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
     free(contacts);
-    return close_file(&v, err);
+    return dt_out_file_commit(&v, err);
 }
 
 /* ---- walls ---------------------------------------------------------------- */
@@ -228,7 +205,7 @@ int dt_vtk_write_walls(const dt_world *world, const char *vtp_path, dt_error *er
         for (int c = 0; c < 3; c++) velocity[c][w] = vel[c];
         infinite[w] = wall->kind == DT_WALL_PLANE;
     }
-    vtk_file out;
+    dt_out_file out;
     if (begin_file(&out, vtp_path, "PolyData", world, err)) {
         free(buffer);
         return -1;
@@ -246,5 +223,5 @@ int dt_vtk_write_walls(const dt_world *world, const char *vtp_path, dt_error *er
     integers(f, "Int64", "offsets", m, quad_end, NULL);
     fputs("      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", f);
     free(buffer);
-    return close_file(&out, err);
+    return dt_out_file_commit(&out, err);
 }

@@ -10,21 +10,11 @@
 */
 #include "demtrace/vtk.h"
 
+#include "engine/out_file.h"
 #include "engine/world_impl.h"
 
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-
-static int make_folder(const char *dir, dt_error *err)
-{
-    struct stat st;
-    if (mkdir(dir, 0777) == 0) return 0;
-    if (errno == EEXIST && stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) return 0;
-    return dt_fail(err, DT_ERR_IO, "%s: cannot create the folder: %s", dir,
-                   errno == EEXIST ? "a file of that name exists" : strerror(errno));
-}
 
 /* The world at `step`: `*world` carried forward when no snapshot lies
 ** between it and `step`, else rebuilt from the trace. */
@@ -72,11 +62,12 @@ int dt_vtk_write_series(dt_trace *trace, int64_t run, uint64_t every, const char
     dt_trace_run_info_free(&info);
     memset(out, 0, sizeof *out);
     out->every = every;
-    if (make_folder(dir, err)) return -1;
+    if (dt_make_folder(dir, err)) return -1;
     char pvd_path[4096];
     snprintf(pvd_path, sizeof pvd_path, "%s/series.pvd", dir);
-    FILE *pvd = fopen(pvd_path, "w");
-    if (!pvd) return dt_fail(err, DT_ERR_IO, "%s: cannot create: %s", pvd_path, strerror(errno));
+    dt_out_file pvd_file;
+    if (dt_out_file_open(&pvd_file, pvd_path, "the series", err)) return -1;
+    FILE *pvd = pvd_file.f;
     fputs("<?xml version=\"1.0\"?>\n"
           "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
           "  <Collection>\n", pvd);
@@ -96,9 +87,7 @@ int dt_vtk_write_series(dt_trace *trace, int64_t run, uint64_t every, const char
     dt_world_destroy(world);
     dt_scene_free(&scene);
     fputs("  </Collection>\n</VTKFile>\n", pvd);
-    int failed = ferror(pvd);
-    if (fclose(pvd) != 0 || failed) {
-        if (rc == 0) rc = dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", pvd_path, strerror(errno));
-    }
+    if (rc == 0) return dt_out_file_commit(&pvd_file, err);
+    dt_out_file_abandon(&pvd_file);
     return rc;
 }

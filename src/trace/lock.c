@@ -3,6 +3,8 @@
 */
 #include "trace/lock.h"
 
+#include "engine/out_file.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <stdbool.h>
@@ -32,9 +34,9 @@ int dt_writer_lock_take(dt_writer_lock *lock, const char *trace_path, dt_error *
         return dt_fail(err, DT_ERR_IO, "%s: the path is too long for a trace", trace_path);
     for (;;) {
         int fd = open(lock->path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-        if (fd < 0)
-            return dt_fail(err, DT_ERR_IO, "%s: cannot create the writer's lock %s: %s", trace_path,
-                           lock->path, strerror(errno));
+        /* the lock is the first file made beside the trace: its failure is
+        ** the trace's folder's, said of the trace */
+        if (fd < 0) return dt_fail_write(err, trace_path, "the trace", errno);
         if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
             int why = errno;
             close(fd);

@@ -15,9 +15,11 @@
 
 #include "demtrace/trace.h"
 #include "dt_build_config.h"
+#include "engine/out_file.h"
 #include "trace/identity.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -394,7 +396,15 @@ int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err
     if (length < 0 || (size_t)length >= sizeof temporary)
         return dt_fail(err, DT_ERR_IO, "%s: the path is too long for a trace", path);
     if (remove_file(temporary, "", err) || remove_file(temporary, "-journal", err)) return -1;
-    if (connect(s, temporary, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, err)) return -1;
+    /* made here rather than by SQLite, whose failure would name the
+    ** temporary and not say why; an empty file is an empty database */
+    int fd = open(temporary, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) return dt_fail_write(err, path, "the trace", errno);
+    close(fd);
+    if (connect(s, temporary, SQLITE_OPEN_READWRITE, err)) {
+        unlink(temporary);
+        return -1;
+    }
     snprintf(s->path, sizeof s->path, "%s", path);  /* messages name the trace */
     char meta[512];
     snprintf(meta, sizeof meta,
@@ -408,8 +418,7 @@ int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err
     dt_store_close(s);
     /* an old trace's WAL must not meet the new file */
     if (rc == 0 && overwrite) rc = remove_file(path, "-wal", err) || remove_file(path, "-shm", err);
-    if (rc == 0 && rename(temporary, path) != 0)
-        rc = dt_fail(err, DT_ERR_IO, "%s: cannot create the trace: %s", path, strerror(errno));
+    if (rc == 0 && rename(temporary, path) != 0) rc = dt_fail_write(err, path, "the trace", errno);
     if (rc) {
         unlink(temporary);
         remove_file(temporary, "-journal", NULL);

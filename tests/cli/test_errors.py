@@ -10,7 +10,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, run, scene  # noqa: E402
+from clitest import main, run, scene, skip  # noqa: E402
 
 
 def copy_scene(tmp, name="C-rolling-slope.json"):
@@ -135,6 +135,47 @@ def test_a_second_writer_is_refused(tmp):
     code, out, err = run("resume", "t.db", "--quiet", cwd=tmp)
     assert out.strip() == "t.db: resumed from the snapshot at step 50 and completed", out
     assert not os.path.exists(os.path.join(tmp, "t.db.lock"))
+
+
+def unwritable_folder(tmp):
+    """A folder this process may not create files in: a read-only folder of
+    its own, or /sys for root (whom the permission bits do not stop)."""
+    folder = "/sys"
+    if os.geteuid() != 0:
+        folder = os.path.join(tmp, "read-only")
+        os.mkdir(folder, 0o555)
+    try:
+        os.close(os.open(os.path.join(folder, "probe"), os.O_CREAT | os.O_WRONLY))
+    except OSError:
+        return folder
+    os.unlink(os.path.join(folder, "probe"))
+    skip(f"{folder} is writable here")
+
+
+def test_an_output_that_cannot_be_written_is_named_as_given(tmp):
+    # the trace's message named its temporary ("a.db.creating-PID") or lock
+    # file and said "No such file or directory"; a CSV renamed into a folder
+    # left "X.partial" behind
+    a = scene("A-normal-collision.json")
+    expect(tmp, ["run", a, "--steps", "2", "--trace", "no/a.db"],
+           "no/a.db: cannot write the trace: the folder no does not exist")
+    ro = unwritable_folder(tmp)
+    expect(tmp, ["run", a, "--steps", "2", "--trace", f"{ro}/a.db"],
+           f"{ro}/a.db: cannot write the trace: the folder {ro} is not writable")
+    expect(tmp, ["run", a, "--steps", "2", "--no-trace", "--csv", "no/a.csv"],
+           "no/a.csv: cannot write the CSV: the folder no does not exist")
+    os.mkdir(os.path.join(tmp, "taken"))
+    expect(tmp, ["run", a, "--steps", "2", "--no-trace", "--csv", "taken"],
+           "taken: cannot write the CSV: it is a folder")
+    run("run", a, "--steps", "4", "--trace", "a.db", "--quiet", cwd=tmp)
+    expect(tmp, ["export", "a.db", "--step", "2", "--output", "no/s.csv"],
+           "no/s.csv: cannot write the state CSV: the folder no does not exist")
+    expect(tmp, ["export", "a.db", "--step", "2", "--vtk", "taken/x/s.vtu"],
+           "taken/x/s.vtu: cannot write the VTK file: the folder taken/x does not exist")
+    expect(tmp, ["deck", a, "--case", "hertz-e0.1", "--code", "liggghts", "--output", "no/deck"],
+           "no/deck: cannot create the folder: the folder no does not exist")
+    assert sorted(os.listdir(tmp)) == sorted(["a.db", "taken"] + (["read-only"] if ro != "/sys" else []))
+    assert os.listdir(os.path.join(tmp, "taken")) == []
 
 
 def test_help_has_an_example(tmp):

@@ -120,7 +120,7 @@ def test_errors(tmp):
     rc, _, err = run("export", GOLDEN_D, "--vtk-series", blocker, check=False)
     assert rc == 2 and err.strip() == f"{blocker}: cannot create the folder: a file of that name exists", err
     rc, _, err = run("export", GOLDEN_D, "--step", "0", "--vtk", os.path.join(tmp, "no", "a.vtu"), check=False)
-    assert rc == 2 and err.strip() == f"{tmp}/no/a.vtu: cannot create: No such file or directory", err
+    assert rc == 2 and err.strip() == f"{tmp}/no/a.vtu: cannot write the VTK file: the folder {tmp}/no does not exist", err
     # a step after the run's end was simulated from the last snapshot: a
     # state the run never had, written as if it were recorded
     trace, csv_path = os.path.join(tmp, "a.db"), os.path.join(tmp, "a.csv")

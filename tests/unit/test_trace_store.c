@@ -5,12 +5,15 @@
 ** one study; and every way of refusing a file: missing, not SQLite, not a
 ** trace, another schema version, corrupt, truncated, already existing,
 ** a file-size limit, a full disk and a read-only file system, each with its
-** exact message and (where a file existed) the file unchanged.
+** exact message and (where a file existed) the file unchanged. The run's
+** other file, the CSV, fails the same way: named as given, no temporary
+** left.
 */
 #include "test_trace_util.h"
 #include "trace/snapshot.h"
 #include "trace/store.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <sched.h>
 #include <signal.h>
@@ -337,6 +340,65 @@ static void refuses_to_overwrite_without_force(void)
     dt_trace_close(trace);
 }
 
+/* ---- a trace or CSV that cannot be written where the user asked ------- */
+
+/* Does `dir` hold a file whose name starts with `prefix`? */
+static bool holds_file_starting(const char *dir, const char *prefix)
+{
+    DIR *d = opendir(dir);
+    if (!d) return false;
+    bool found = false;
+    for (struct dirent *e; (e = readdir(d));)
+        found |= strncmp(e->d_name, prefix, strlen(prefix)) == 0;
+    closedir(d);
+    return found;
+}
+
+static void a_missing_folder_is_named_as_given(void)
+{
+    char dir[1024], path[1200], expected[2600];
+    snprintf(dir, sizeof dir, "%s/no-such-folder", tmp_dir());
+    snprintf(path, sizeof path, "%s/a.db", dir);
+    dt_error err;
+    CHECK(dt_trace_output_open(path, NULL, true, &err) == NULL);
+    snprintf(expected, sizeof expected, "%s: cannot write the trace: the folder %s does not exist", path, dir);
+    CHECK_STR(err.message, expected);
+    CHECK(err.code == DT_ERR_IO);
+    /* a file where a folder should be */
+    snprintf(dir, sizeof dir, "%s/plain-file", tmp_dir());
+    FILE *f = fopen(dir, "w");
+    CHECK(f && fclose(f) == 0);
+    snprintf(path, sizeof path, "%s/a.db", dir);
+    CHECK(dt_trace_output_open(path, NULL, true, &err) == NULL);
+    snprintf(expected, sizeof expected, "%s: cannot write the trace: %s is not a folder", path, dir);
+    CHECK_STR(err.message, expected);
+    snprintf(path, sizeof path, "%s/a.csv", dir);
+    CHECK(dt_csv_output_open(path, &err) == NULL);
+    snprintf(expected, sizeof expected, "%s: cannot write the CSV: %s is not a folder", path, dir);
+    CHECK_STR(err.message, expected);
+}
+
+/* The CSV is renamed into place after the whole run; when that fails (here
+** a folder took its name meanwhile) the error names the CSV and its
+** temporary is gone. */
+static void a_csv_that_cannot_be_moved_into_place_leaves_nothing(void)
+{
+    char path[1024], expected[1200];
+    snprintf(path, sizeof path, "%s/late.csv", tmp_dir());
+    dt_error err;
+    dt_csv_output *csv = dt_csv_output_open(path, &err);
+    CHECK_MSG(csv, "%s", err.message);
+    dt_output out = dt_csv_output_make(csv);
+    CHECK(mkdir(path, 0755) == 0);
+    int rc = out.end(out.self, NULL, "completed", &err);
+    dt_csv_output_close(csv);
+    rmdir(path);
+    CHECK(rc < 0);
+    snprintf(expected, sizeof expected, "%s: cannot write the CSV: it is a folder", path);
+    CHECK_STR(err.message, expected);
+    CHECK(!holds_file_starting(tmp_dir(), "late.csv."));
+}
+
 /* ---- write failures, in a child process --------------------------------- */
 
 typedef int (*child_work)(const char *path, dt_error *err);
@@ -529,12 +591,14 @@ static void full_disk_and_read_only_file_system(void)
     dt_test_report("read-only tmpfs: %s", message);
     CHECK_MSG(status == 3, "status %d: %s", status, message);  /* read fine, refused to write */
     /* refused at the writer's lock, before SQLite is asked to write */
-    snprintf(expected, sizeof expected, "%s: cannot create the writer's lock %s.lock: Read-only file "
-             "system", path, path);
+    snprintf(expected, sizeof expected, "%s: cannot write the trace: the folder %s is on a read-only file "
+             "system", path, mount_dir);
     CHECK_STR(message, expected);
 }
 
 DT_TESTS(DT_TEST(writes_a_run_and_reads_it_back), DT_TEST(strides_and_time_intervals),
          DT_TEST(a_study_holds_several_runs), DT_TEST(refuses_what_is_not_a_trace),
          DT_TEST(refuses_corrupt_and_truncated_traces), DT_TEST(refuses_to_overwrite_without_force),
-         DT_TEST(file_size_limit_fails_cleanly), DT_TEST(full_disk_and_read_only_file_system))
+         DT_TEST(file_size_limit_fails_cleanly), DT_TEST(full_disk_and_read_only_file_system),
+         DT_TEST(a_missing_folder_is_named_as_given),
+         DT_TEST(a_csv_that_cannot_be_moved_into_place_leaves_nothing))

@@ -1,0 +1,48 @@
+/*
+** A file the tool writes (a CSV, a VTK file, a card, a deck file), and the
+** folders it makes for them: a file is written
+** whole or not at all, and every failure said in terms of the path the user
+** gave.
+**
+** The bytes go to a temporary file beside PATH ("PATH.partial-PID"), renamed
+** over PATH once complete, so an interrupted or failed write never leaves a
+** half-written file where a good one was; every failure, the rename's
+** included, removes the temporary. "-" is standard output, written directly
+** (there is nothing to rename).
+*/
+#ifndef DT_ENGINE_OUT_FILE_H
+#define DT_ENGINE_OUT_FILE_H
+
+#include <stdio.h>
+
+#include "demtrace/errors.h"
+
+typedef struct dt_out_file {
+    FILE *f;              /* NULL once committed or abandoned */
+    char path[1024];      /* as given, for messages */
+    char temporary[1100]; /* "" for standard output */
+    const char *what;     /* "the CSV", for messages */
+} dt_out_file;
+
+/* Open `path` ("-" for standard output) for writing `what` ("the CSV").
+** A path that is a folder is refused here, before anything is written. */
+int dt_out_file_open(dt_out_file *o, const char *path, const char *what, dt_error *err);
+
+/* Flush, close and rename into place; on any failure the temporary is
+** removed and err names o->path. */
+int dt_out_file_commit(dt_out_file *o, dt_error *err);
+
+/* Close without committing and remove the temporary (no-op when closed). */
+void dt_out_file_abandon(dt_out_file *o);
+
+/* "PATH: cannot write WHAT: REASON" for a creation, write or rename that
+** failed with `errnum`, the reason said of the path rather than of a
+** temporary file: "the folder out does not exist", "the folder out is not
+** writable", "it is a folder". Returns -1. */
+int dt_fail_write(dt_error *err, const char *path, const char *what, int errnum);
+
+/* Create the folder `dir` unless it is one already; the failure says why
+** ("out/x: cannot create the folder: the folder out does not exist"). */
+int dt_make_folder(const char *dir, dt_error *err);
+
+#endif
