@@ -12,6 +12,7 @@ except ImportError:
 
 from . import audit, collisions, drawdown, growth, plot, report, rolling, scaling
 from .csvfile import CsvError
+from .outfile import OutFileError
 from .tracedb import Trace, TraceError
 
 EXAMPLE = "PYTHONPATH=scripts /usr/bin/python3 -m figures"
@@ -87,7 +88,7 @@ def main(argv):
         else:
             plot.save(COMMANDS[args.command][2](args), args.output)
             print(f"{args.output}: {args.command} figure of {args.trace}")
-    except (TraceError, CsvError) as err:
+    except (TraceError, CsvError, OutFileError) as err:
         print(f"{name}: {err}", file=sys.stderr)
         return 2
     except OSError as err:

@@ -7,6 +7,8 @@ from PIL import Image
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 
+from . import outfile  # noqa: E402
+
 DPI = 100  # small PNGs for the docs: a 9 x 6 in figure is 900 x 600 px
 
 
@@ -29,8 +31,7 @@ def png_bytes(fig):
 
 
 def save(fig, path):
-    with open(path, "wb") as f:
-        f.write(png_bytes(fig))
+    outfile.write(path, png_bytes(fig), "the figure")
 
 
 def colours(count):

@@ -14,7 +14,7 @@ import math
 import os
 import sys
 
-from . import audit, collisions, drawdown, plot, rolling, series
+from . import audit, collisions, drawdown, outfile, plot, rolling, series
 from .tracedb import Trace, TraceError
 
 STYLE = """
@@ -164,8 +164,7 @@ def write(trace_path, output, demtrace=None):
     finally:
         trace.close()
     try:
-        with open(output, "w", encoding="utf-8") as f:
-            f.write(text)
-    except OSError as err:
-        raise TraceError(f"{output}: cannot write the report: {err.strerror}")
+        outfile.write(output, text.encode("utf-8"), "the report")
+    except outfile.OutFileError as err:
+        raise TraceError(str(err)) from None
     return len(text)

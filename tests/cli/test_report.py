@@ -152,6 +152,14 @@ def test_report_errors(tmp):
     assert proc.returncode == 2 and proc.stderr.strip() == (
         f"demtrace report: {tmp}/figures/report.py: not found; set DEMTRACE_SCRIPTS to the scripts folder "
         "of the demtrace source"), proc.stderr
+    # the page is written whole: nothing is left where it could not go
+    page = os.path.join(tmp, "no", "r.html")
+    rc, _, err = run("report", GOLDEN_D, "--output", page, check=False)
+    assert rc == 2 and err.strip() == (f"demtrace report: {page}: cannot write the report: the folder "
+                                       f"{tmp}/no does not exist"), err
+    rc, _, err = run("report", GOLDEN_D, "--output", tmp, check=False)
+    assert rc == 2 and err.strip() == f"demtrace report: {tmp}: cannot write the report: it is a folder", err
+    assert os.listdir(tmp) == [], os.listdir(tmp)
     rc, out, _ = run("report", "--help")
     assert rc == 0 and "example:\n  demtrace report out/audit-reduced.db --output audit.html" in out
 
