@@ -5,7 +5,8 @@
 **   contact.overlap_ratio        delta / R_i of the watched contact
 **   contact.normal_elastic_force F_n^elastic of the watched contact, N
 **   contact.normal_force         total normal force, N
-**   contact.tangential_spring    |S|, the tangential elastic force, N
+**   contact.tangential_spring    |S|, the tangential elastic force, N (liggghts,
+**                                whose history is the displacement xi: k_t |xi|)
 **   contact.rolling_torque       |M|, N m
 **   particle[K].vx .vy .vz       velocity of particle K, m/s
 **   particle[K].wx .wy .wz       angular velocity, rad/s

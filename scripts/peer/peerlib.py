@@ -108,23 +108,6 @@ def demtrace_probes(series):
             "vy": pick("particle[0].vy"), "omega_deg": pick("particle[0].omega_deg")}
 
 
-def spring_of_displacement(probes, scene_file):
-    """Under the liggghts convention the contact's history is the tangential
-    displacement xi, m, and contact.tangential_spring reports |xi|: the
-    spring force is k_t |xi|, k_t = 8 G* sqrt(R* delta) (scene B: two equal
-    spheres of the scene's one material)."""
-    import json
-    scene = json.load(open(scene_file))
-    material = next(iter(scene["materials"].values()))
-    radius = scene["particles"][0]["radius"]
-    g, nu = material["shear_modulus"], material["poisson"]
-    g_star = g / (2 * (2 - nu))
-    out = []
-    for xi, ratio in zip(probes["tangential_force"], probes["overlap_ratio"]):
-        out.append(8 * g_star * math.sqrt(0.5 * radius * ratio * radius) * xi)
-    return out
-
-
 def metrics(kind, probes, sample_dt):
     """The scene's curve metrics; the same function for both codes."""
     overlap = probes["overlap_ratio"]

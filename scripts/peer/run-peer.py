@@ -64,10 +64,7 @@ def demtrace_curve(binary, kind, case, sets, convention, out_csv):
                      f"convention={convention}", "--no-trace", "--quiet", "--csv", out_csv)
     series = peerlib.read_csv(out_csv)
     sample_dt = series["time"][1] - series["time"][0]
-    probes = peerlib.demtrace_probes(series)
-    if convention == "liggghts" and kind == "B":
-        probes["tangential_force"] = peerlib.spring_of_displacement(probes, scene_path(SCENES[kind]))
-    return probes, sample_dt
+    return peerlib.demtrace_probes(series), sample_dt
 
 
 def fmt(x):

@@ -8,6 +8,8 @@
 */
 #include "kpi/probes.h"
 #include "demtrace/probes.h"
+#include "models/contact_law.h"
+#include "models/conventions.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -118,6 +120,30 @@ static const dt_contact_list *watched_contact(const dt_world *w, int *index)
 
 static double norm3(const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
+/* |S|, the tangential spring force of contact c, N. A displacement history
+** (liggghts) holds xi, m, whose force is k_t |xi| with k_t at the overlap of
+** the last force evaluation, as the law computed it (a sliding contact's xi
+** was rescaled so that this is the Coulomb limit); the probe means the same
+** in every convention. */
+static double tangential_spring(const dt_world *w, const dt_contact_list *list, int c)
+{
+    double history = norm3(&list->spring[3 * c]);
+    if (!dt_convention_table[w->scene->convention].displacement_history) return history;
+    const dt_particles *p = &w->particles;
+    int i = list->i[c], j = list->j[c];
+    double r_eff = p->radius[i];
+    int other = p->material[i];
+    if (list == &w->pp) {
+        r_eff = p->radius[i] * p->radius[j] / (p->radius[i] + p->radius[j]);
+        other = p->material[j];
+    } else if (w->walls[j].material >= 0) {
+        other = w->walls[j].material;
+    }
+    const dt_pair_params *pp = &w->params[p->material[i] * w->material_count + other];
+    double root = sqrt(r_eff * list->overlap[c]);
+    return dt_tangential_stiffness(pp, root, pp->model == DT_MODEL_EEPA) * history;
+}
+
 static double kinetic_energy(const dt_world *w)
 {
     const dt_particles *p = &w->particles;
@@ -174,7 +200,7 @@ static double sample_one(const dt_probe_set *set, int k, const dt_world *w)
     case PROBE_OVERLAP_RATIO: return list->overlap[c] / w->particles.radius[0];
     case PROBE_NORMAL_ELASTIC: return list->fn_elastic[c];
     case PROBE_NORMAL_TOTAL: return list->fn_total[c];
-    case PROBE_TANGENTIAL_SPRING: return norm3(&list->spring[3 * c]);
+    case PROBE_TANGENTIAL_SPRING: return tangential_spring(w, list, c);
     case PROBE_ROLLING_TORQUE: return list->rolling ? norm3(&list->rolling[3 * c]) : 0.0;
     default: return NAN;
     }

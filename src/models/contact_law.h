@@ -21,6 +21,15 @@
 #include "models/tangential.h"
 #include "models/vec3.h"
 
+/* The tangential stiffness k_t = s 8 G* sqrt(R* delta) of a pair, from
+** root = sqrt(R* delta); s is EEPA's k_sf, else 1. Shared with the
+** tangential spring probe (kpi/probes.c), which turns a liggghts
+** displacement history into its force. */
+static inline double dt_tangential_stiffness(const dt_pair_params *pp, double root, bool is_eepa)
+{
+    return (is_eepa ? pp->eepa_ksf : 1.0) * 8.0 * pp->g_star * root;
+}
+
 typedef struct dt_contact_geometry {
     double n[3];        /* unit normal from i towards j */
     double overlap;     /* delta > 0, m */
@@ -56,16 +65,15 @@ __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_p
                                   const bool eepa, const bool rolling,
                                   dt_contact_result *out)
 {
-    double k_n, f_min = 0.0, k_t_scale = 1.0;
+    double k_n, f_min = 0.0;
     double root = sqrt(g->r_eff * g->overlap);  /* sqrt(R* delta), shared by k_n and k_t */
     bool is_eepa = eepa && pp->model == DT_MODEL_EEPA;
     if (is_eepa) {
         out->fn_elastic = dt_eepa_normal(pp, g->r_eff, g->overlap, mem.eepa, &k_n, &f_min);
-        k_t_scale = pp->eepa_ksf;
     } else {
         out->fn_elastic = dt_hertz_normal(pp, root, g->overlap, &k_n);
     }
-    double k_t = k_t_scale * 8.0 * pp->g_star * root;
+    double k_t = dt_tangential_stiffness(pp, root, is_eepa);
     /* sqrt(m* k) of the viscous terms: for Hertz-Mindlin k_t / k_n is the
     ** constant 4 G* / E*, so one square root serves both */
     double root_mk_n = sqrt(g->m_eff * k_n);

@@ -149,6 +149,34 @@ def test_scene_b_duration_and_peak_tangential_force(tmp):
         near(peak / mu, results[0][2] / results[0][0], 0.01, f"peak spring / mu_s at mu_s {mu}")
 
 
+def scene_b_series(tmp, case, convention):
+    out = os.path.join(tmp, f"b-{case}-{convention}.csv")
+    run("run", scene("B-shear-collision.json"), "--case", case, "--set", f"convention={convention}",
+        "--no-trace", "--quiet", "--csv", out)
+    return read_csv(out)
+
+
+def test_scene_b_tangential_spring_is_a_force_in_every_convention(tmp):
+    # under liggghts the contact's history is the displacement xi (m); the
+    # probe reported |xi| until it reported the force k_t |xi| (N). Scene B
+    # slides: the spring sits at each convention's Coulomb limit, mu_s
+    # F_n^elastic (edem) or mu_s |F_n| (liggghts, damping included)
+    mu = 0.3
+    for convention, normal in (("edem", "contact.normal_elastic_force"), ("liggghts", "contact.normal_force")):
+        b = scene_b_series(tmp, "mu0.3-e0.1", convention)
+        touching = [k for k, d in enumerate(b["contact.overlap_ratio"]) if d > 0]
+        ratio = [b["contact.tangential_spring"][k] / (mu * abs(b[normal][k])) for k in touching]
+        at_limit = sum(1 for r in ratio if abs(r - 1) <= 1e-12)
+        report(f"{convention}: spring / (mu_s {normal}) at most {max(ratio):.17g}, "
+               f"at the limit in {at_limit} of {len(ratio)} contact samples")
+        assert max(ratio) <= 1 + 1e-12
+        assert at_limit >= 0.9 * len(ratio) and len(ratio) > 600
+    # without damping both limits are mu_s F_n: the same force in both
+    peaks = [max(scene_b_series(tmp, "mu0.3-e1", c)["contact.tangential_spring"]) for c in ("edem", "liggghts")]
+    report(f"e = 1: peak spring {peaks[0]:.17g} N (edem), {peaks[1]:.17g} N (liggghts)")
+    near(peaks[1], peaks[0], 1e-12, "liggghts's peak spring against edem's")
+
+
 def test_scene_c_angular_velocity_after_tilt(tmp):
     case = run_cases(tmp, "C-rolling-slope.json")
     theta = math.radians(10)
