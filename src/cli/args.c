@@ -56,13 +56,18 @@ int dt_args_parse(const char *command, const char *usage, int argc, char **argv,
                   dt_error *err)
 {
     *positional_count = 0;
+    bool options_ended = false;  /* after "--" every word is positional */
     for (int a = 0; a < argc; a++) {
         const char *word = argv[a];
-        if (strcmp(word, "--help") == 0 || strcmp(word, "-h") == 0) {
+        if (!options_ended && strcmp(word, "--") == 0) {
+            options_ended = true;
+            continue;
+        }
+        if (!options_ended && (strcmp(word, "--help") == 0 || strcmp(word, "-h") == 0)) {
             fputs(usage, stdout);
             return 1;
         }
-        if (strncmp(word, "--", 2) != 0 || strcmp(word, "--") == 0) {
+        if (options_ended || strncmp(word, "--", 2) != 0) {
             if (*positional_count == max_positional)
                 return dt_fail(err, DT_ERR_INPUT, "demtrace %s: unexpected argument \"%s\"; see demtrace %s --help",
                                command, word, command);

@@ -23,7 +23,7 @@ const char dt_cmd_convert_usage[] =
     "by c_from / c_to and written explicitly. Prints what changed and why, and\n"
     "what no parameter can carry across (the Coulomb and rolling limits) on\n"
     "stderr; an interaction's clamp_normal_force is kept as it is. Writes the\n"
-    "card to FILE, or alone to stdout.\n"
+    "card to FILE, or alone to stdout. CARD.json may be - for standard input.\n"
     "\n"
     "example:\n"
     "  demtrace convert card.json --from edem --to pfc --output card-pfc.json\n"
@@ -84,7 +84,7 @@ int dt_cmd_convert(int argc, char **argv)
                 fputs(card, out.f);
                 rc = dt_out_file_commit(&out, &err);
             }
-            if (rc == 0) printf("wrote %s\n", output);
+            if (rc == 0 && strcmp(output, "-") != 0) printf("wrote %s\n", output);
         }
     }
     free(text);

@@ -18,7 +18,8 @@ const char dt_cmd_export_usage[] =
     "\n"
     "Writes the state at STEP (re-executed from the snapshot at or before it;\n"
     "a step after the run's last recorded one is refused).\n"
-    "  --output FILE.csv   id,x,y,z,vx,vy,vz,wx,wy,wz,radius (SI units, exact doubles)\n"
+    "  --output FILE.csv   id,x,y,z,vx,vy,vz,wx,wy,wz,radius (SI units, exact doubles);\n"
+    "                      - is standard output (the CSV alone)\n"
     "  --vtk FILE.vtu      the spheres for ParaView (points with radius, velocity,\n"
     "                      angular_velocity, contact_count) and the walls as\n"
     "                      polygons in FILE-walls.vtp beside it\n"
@@ -54,7 +55,8 @@ static int one_step(dt_trace *trace, int run, int step, const char *csv, const c
         rc = dt_vtk_write_particles(world, vtu, err);
         if (rc == 0) rc = dt_vtk_write_walls(world, walls, err);
     }
-    if (rc == 0)
+    /* on standard output the CSV stands alone */
+    if (rc == 0 && !(csv && strcmp(csv, "-") == 0))
         printf("%s: %d particles at step %d (t = %.9g s)%s%s\n", csv ? csv : vtu, dt_world_particle_count(world),
                step, dt_world_time(world), csv ? "" : "; walls in ", csv ? "" : walls);
     dt_world_destroy(world);
@@ -81,6 +83,11 @@ int dt_cmd_export(int argc, char **argv)
     if (positional_count != 1 || outputs != 1 || (series ? step >= 0 : step < 0) || (every && !series))
         return dt_args_expected("export", "a trace and one of --step STEP --output FILE.csv, --step STEP "
                                            "--vtk FILE.vtu, or --vtk-series DIR [--every K]");
+    if (vtu && strcmp(vtu, "-") == 0) {
+        fputs("demtrace export: --vtk writes two files (the spheres and FILE-walls.vtp); expected a file "
+              "name, not -\n", stderr);
+        return 2;
+    }
     dt_trace *trace = dt_trace_open(positional[0], &err);
     if (!trace) return dt_cli_report("export", &err);
     int rc;

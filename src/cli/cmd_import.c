@@ -95,7 +95,8 @@ static int write_series(const dt_dump *d, const char *path, const char *output, 
         fputc('\n', f);
     }
     if (dt_out_file_commit(&out, err)) return -1;
-    printf("%s: %d snapshots of %d atoms\n", output, d->frame_count, atoms);
+    /* on standard output the series stands alone */
+    if (strcmp(output, "-") != 0) printf("%s: %d snapshots of %d atoms\n", output, d->frame_count, atoms);
     return 0;
 }
 

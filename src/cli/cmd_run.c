@@ -19,7 +19,8 @@
 const char dt_cmd_run_usage[] =
     "usage: demtrace run SCENE.json [options]\n"
     "\n"
-    "Runs a scene to its duration and writes its KPI time series.\n"
+    "Runs a scene to its duration and writes its KPI time series. SCENE.json\n"
+    "may be - for standard input (not with --all-cases).\n"
     "\n"
     "options:\n"
     "  --case NAME          the scene's case to run (default: the first)\n"
@@ -36,7 +37,8 @@ const char dt_cmd_run_usage[] =
     "  --hash-stride N      record the state hash every N steps (default 1)\n"
     "  --snapshot-every N   a restartable snapshot every N steps (default 1000)\n"
     "  --csv FILE           also write the KPI series as CSV (with --all-cases the\n"
-    "                       case name is inserted before the extension)\n"
+    "                       case name is inserted before the extension); - is\n"
+    "                       standard output, and implies --quiet\n"
     "  --steps N            stop after N steps (default: the scene's duration)\n"
     "  --quiet              no progress line, final KPIs or closing line; warnings\n"
     "                       and errors still go to stderr\n"
@@ -189,6 +191,15 @@ int dt_cmd_run(int argc, char **argv)
         fputs("demtrace run: --case and --all-cases exclude each other\n", stderr);
         return 2;
     }
+    /* --all-cases reads the scene once for its cases and once per case, and
+    ** standard input can be read once; the cases' CSVs need names */
+    if (args.all_cases && (strcmp(positional[0], "-") == 0 || (args.csv && strcmp(args.csv, "-") == 0))) {
+        fputs("demtrace run: --all-cases takes the scene from a file and writes each case's CSV to a file; "
+              "expected no - with it\n", stderr);
+        return 2;
+    }
+    /* with the CSV on standard output, the summary lines would be rows of it */
+    if (args.csv && strcmp(args.csv, "-") == 0) args.quiet = true;
     dt_override_set overrides;
     if (dt_parse_overrides(&args.sets, &overrides, &err)) return dt_cli_report("run", &err);
 

@@ -2,6 +2,7 @@
 ** The demtrace command: a table of subcommands (see commands.h).
 */
 #include "cli/commands.h"
+#include "trace/identity.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -38,7 +39,18 @@ static void usage(FILE *to)
 {
     fputs("usage: demtrace COMMAND [ARGS]\n\ncommands:\n", to);
     for (int k = 0; k < COMMAND_COUNT; k++) fprintf(to, "  %-10s %s\n", commands[k].name, commands[k].summary);
-    fputs("\nSee demtrace COMMAND --help for each command's options and an example.\n", to);
+    fputs("\nSee demtrace COMMAND --help for each command's options and an example;\n"
+          "demtrace --version prints the version and the build identity a trace records.\n", to);
+}
+
+/* The version and the build identity every run records in its trace
+** (runs.build_*), in the words of `demtrace info`, so a trace's build can
+** be matched to a binary by eye. */
+static void version(void)
+{
+    dt_build_identity id;
+    dt_build_identity_get(&id);
+    printf("demtrace %s\nbuild: %s, %s, flags \"%s\"\n", id.version, id.compiler, id.build_type, id.flags);
 }
 
 int dt_cli_report(const char *command, const dt_error *err)
@@ -57,6 +69,10 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        version();
+        return 0;
     }
     for (int k = 0; k < COMMAND_COUNT; k++)
         if (strcmp(argv[1], commands[k].name) == 0) return commands[k].run(argc - 2, argv + 2);

@@ -4,6 +4,7 @@
 #include "scene/text.h"
 
 #include <errno.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,7 +13,9 @@ int dt_read_file(const char *path, char **text, size_t *length, dt_error *err)
 {
     *text = NULL;
     *length = 0;
-    FILE *f = fopen(path, "rb");
+    /* "-" is standard input, read to its end like a file (and not closed) */
+    bool from_stdin = strcmp(path, "-") == 0;
+    FILE *f = from_stdin ? stdin : fopen(path, "rb");
     if (!f)
         return dt_fail(err, DT_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     char *buffer = NULL;
@@ -23,7 +26,7 @@ int dt_read_file(const char *path, char **text, size_t *length, dt_error *err)
             char *grown = realloc(buffer, grown_capacity);
             if (!grown) {
                 free(buffer);
-                fclose(f);
+                if (!from_stdin) fclose(f);
                 return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory", path);
             }
             buffer = grown;
@@ -35,7 +38,7 @@ int dt_read_file(const char *path, char **text, size_t *length, dt_error *err)
     }
     int failed = ferror(f);
     int saved = errno;
-    fclose(f);
+    if (!from_stdin) fclose(f);
     if (failed) {
         free(buffer);
         return dt_fail(err, DT_ERR_IO, "%s: cannot read: %s", path, strerror(saved));
