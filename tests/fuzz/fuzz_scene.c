@@ -7,12 +7,50 @@
 ** Its promises: a refusal is one line naming the file; a scene it accepts
 ** has a positive time step and duration, and its canonical text loads again
 ** to the same particle and wall counts (the trace's replay depends on it).
+**
+** An accepted scene of at most STEPPED_MAX_PARTICLES particles is then built
+** into a world and stepped STEPPED_STEPS steps (one thread), so that world
+** building, the neighbour search and the force kernels meet every scene the
+** loader lets through; a refusal or a failed step must be a one-line
+** message. Larger scenes are skipped: a few steps of a generated bed would
+** cost seconds an input under the sanitizers.
 */
 #include "fuzz.h"
 
 #include "demtrace/scene.h"
+#include "demtrace/world.h"
 
 #include <string.h>
+
+#define STEPPED_MAX_PARTICLES 2000
+#define STEPPED_STEPS 5
+
+static void check_message(const char *what, const dt_error *err)
+{
+    fuzz_require(err->message[0] != '\0', "%s failed without a message", what);
+    fuzz_require(strchr(err->message, '\n') == NULL, "%s: the message is not one line: %s", what,
+                 err->message);
+}
+
+/* Build the world of an accepted scene and step it a few steps. */
+static void step_world(const dt_scene *scene)
+{
+    if (scene->particle_count > STEPPED_MAX_PARTICLES) return;
+    dt_error err = {0};
+    dt_world *world = dt_world_create(scene, NULL, &err);
+    if (!world) {
+        check_message("building the world", &err);
+        return;
+    }
+    for (int k = 0; k < STEPPED_STEPS; k++) {
+        err.message[0] = '\0';
+        if (dt_world_step(world, &err)) {
+            check_message("a step", &err);
+            break;
+        }
+    }
+    dt_world_destroy(world);
+}
 
 static void check_refusal(const dt_error *err)
 {
@@ -44,6 +82,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                  "canonical text loads %d particles, %d walls; the scene had %d, %d", again.particle_count,
                  again.wall_count, scene.particle_count, scene.wall_count);
     dt_scene_free(&again);
+    step_world(&scene);
     dt_scene_free(&scene);
     free(text);
     return 0;
