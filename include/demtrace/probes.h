@@ -26,4 +26,9 @@
 /* True when `name` is one of the names above (with K a non-negative integer). */
 bool dt_probe_name_valid(const char *name);
 
+/* The SI unit of a probe above or of a final KPI ("voidage.before_opening"):
+** "N", "m/s", "N m", "1" for a ratio or a count; NULL for a name it does
+** not know. Headers and tables write it as "NAME [UNIT]" (docs/cli.md). */
+const char *dt_kpi_unit(const char *name);
+
 #endif

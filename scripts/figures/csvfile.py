@@ -8,12 +8,18 @@ class CsvError(Exception):
     pass
 
 
+def column_name(header):
+    """A column's name without its unit: "x [m]" -> "x" (demtrace's headers, docs/cli.md)."""
+    return header.split(" [", 1)[0]
+
+
 def read_columns(path, required):
     """{column: [float]} for every column; `required` must be among them."""
     try:
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
-            header = reader.fieldnames or []
+            reader.fieldnames = [column_name(c) for c in reader.fieldnames or []]
+            header = reader.fieldnames
             missing = [c for c in required if c not in header]
             if missing:
                 raise CsvError(f"{path}:1: missing column{'s' if len(missing) > 1 else ''} "

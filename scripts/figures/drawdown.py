@@ -16,6 +16,7 @@ from matplotlib.collections import EllipseCollection
 import numpy as np
 
 from . import plot
+from .csvfile import column_name
 from .tracedb import TraceError, require_runs
 
 ANGLES = ("top", "bottom")
@@ -51,7 +52,7 @@ def final_state(trace, run, demtrace):
         if proc.returncode != 0:
             raise TraceError(proc.stderr.strip() or f"{' '.join(command)} exited {proc.returncode}")
         with open(out, newline="") as f:
-            rows = list(csv.DictReader(f))
+            rows = [{column_name(k): v for k, v in r.items()} for r in csv.DictReader(f)]
     return step, {key: np.array([float(r[key]) for r in rows]) for key in ("x", "y", "z", "radius")}
 
 

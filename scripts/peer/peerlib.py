@@ -62,10 +62,15 @@ def last_dump_step(dump):
     return step
 
 
+def column_name(header):
+    """A CSV column's name without its unit: "time [s]" -> "time" (docs/cli.md)."""
+    return header.split(" [", 1)[0]
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    return {key: [float(r[key]) for r in rows] for key in rows[0]}
+    return {column_name(key): [float(r[key]) for r in rows] for key in rows[0]}
 
 
 # ---- the probes of scenes A, B and C from either code --------------------
@@ -148,6 +153,7 @@ def export_positions(binary, trace, step, out):
     with open(state) as f, open(out, "w") as g:
         g.write("# demtrace positions v1\n# x,y,z,radius in m, one particle per line\n")
         for row in csv.DictReader(f):
+            row = {column_name(k): v for k, v in row.items()}
             g.write(f"{row['x']},{row['y']},{row['z']},{row['radius']}\n")
     os.remove(state)
 
@@ -157,7 +163,7 @@ def kpis(binary, positions, scene):
     proc = demtrace(binary, "kpi", "--positions", positions, "--scene", scene, check=False)
     values = {}
     for line in proc.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and "." in parts[0]:
+        parts = line.split()  # name value [unit]
+        if len(parts) >= 3 and "." in parts[0] and parts[2].startswith("["):
             values[parts[0]] = float(parts[1])
     return values

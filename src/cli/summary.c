@@ -1,5 +1,6 @@
 /* The stdout summary output (see summary.h). */
 #include "cli/summary.h"
+#include "demtrace/probes.h"
 
 #include <stdio.h>
 
@@ -7,7 +8,8 @@ static int print_final_kpi(void *self, const dt_world *world, const char *name, 
                            const char *details, dt_error *err)
 {
     (void)self, (void)world, (void)details, (void)err;
-    printf("  %-44s %.6g\n", name, value);
+    const char *unit = dt_kpi_unit(name);
+    printf("  %-44s %.6g%s%s%s\n", name, value, unit ? " [" : "", unit ? unit : "", unit ? "]" : "");
     return 0;
 }
 

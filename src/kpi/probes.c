@@ -29,18 +29,20 @@ typedef enum probe_kind {
     PROBE_PARTICLE_OMEGA_DEG
 } probe_kind;
 
+/* Each probe with its unit ("1": a ratio or a count). */
 static const struct {
     const char *name;
     probe_kind kind;
+    const char *unit;
 } plain_probes[] = {
-    {"contact.overlap_ratio", PROBE_OVERLAP_RATIO},
-    {"contact.normal_elastic_force", PROBE_NORMAL_ELASTIC},
-    {"contact.normal_force", PROBE_NORMAL_TOTAL},
-    {"contact.tangential_spring", PROBE_TANGENTIAL_SPRING},
-    {"contact.rolling_torque", PROBE_ROLLING_TORQUE},
-    {"kinetic_energy", PROBE_KINETIC_ENERGY},
-    {"max_overlap_ratio", PROBE_MAX_OVERLAP_RATIO},
-    {"contact_count", PROBE_CONTACT_COUNT},
+    {"contact.overlap_ratio", PROBE_OVERLAP_RATIO, "1"},
+    {"contact.normal_elastic_force", PROBE_NORMAL_ELASTIC, "N"},
+    {"contact.normal_force", PROBE_NORMAL_TOTAL, "N"},
+    {"contact.tangential_spring", PROBE_TANGENTIAL_SPRING, "N"},
+    {"contact.rolling_torque", PROBE_ROLLING_TORQUE, "N m"},
+    {"kinetic_energy", PROBE_KINETIC_ENERGY, "J"},
+    {"max_overlap_ratio", PROBE_MAX_OVERLAP_RATIO, "1"},
+    {"contact_count", PROBE_CONTACT_COUNT, "1"},
 };
 
 /* particle[K].<field>: offset of the array in dt_particles, or -1 for the
@@ -48,11 +50,22 @@ static const struct {
 static const struct {
     const char *field;
     ptrdiff_t offset;
+    const char *unit;
 } particle_fields[] = {
-    {"vx", offsetof(dt_particles, vx)}, {"vy", offsetof(dt_particles, vy)},
-    {"vz", offsetof(dt_particles, vz)}, {"wx", offsetof(dt_particles, wx)},
-    {"wy", offsetof(dt_particles, wy)}, {"wz", offsetof(dt_particles, wz)},
-    {"omega_deg", -1},
+    {"vx", offsetof(dt_particles, vx), "m/s"}, {"vy", offsetof(dt_particles, vy), "m/s"},
+    {"vz", offsetof(dt_particles, vz), "m/s"}, {"wx", offsetof(dt_particles, wx), "rad/s"},
+    {"wy", offsetof(dt_particles, wy), "rad/s"}, {"wz", offsetof(dt_particles, wz), "rad/s"},
+    {"omega_deg", -1, "deg/s"},
+};
+
+/* The draw-down's final KPIs, "<kpi>.<when>" (tools/drawdown_kpis.c), by
+** their first part. */
+static const struct {
+    const char *kpi;
+    const char *unit;
+} final_kpis[] = {
+    {"mass_lower_compartment", "kg"}, {"voidage", "1"}, {"kinetic_energy_density", "J/m^3"},
+    {"bulk_density", "kg/m^3"}, {"angle_of_repose", "deg"},
 };
 
 #define COUNT(a) ((int)(sizeof(a) / sizeof((a)[0])))
@@ -81,6 +94,20 @@ bool dt_probe_name_valid(const char *name)
 {
     int particle, field;
     return parse(name, &particle, &field) >= 0;
+}
+
+const char *dt_kpi_unit(const char *name)
+{
+    int particle = 0, field = 0;
+    int kind = parse(name, &particle, &field);
+    if (kind == PROBE_PARTICLE_FIELD || kind == PROBE_PARTICLE_OMEGA_DEG) return particle_fields[field].unit;
+    for (int k = 0; k < COUNT(plain_probes); k++)
+        if ((int)plain_probes[k].kind == kind) return plain_probes[k].unit;
+    size_t first = strcspn(name, ".");
+    for (int k = 0; k < COUNT(final_kpis); k++)
+        if (strlen(final_kpis[k].kpi) == first && strncmp(name, final_kpis[k].kpi, first) == 0)
+            return final_kpis[k].unit;
+    return NULL;
 }
 
 int dt_probe_set_init(dt_probe_set *set, const dt_world *world, dt_error *err)

@@ -4,6 +4,7 @@
 ** interrupted or failed run never leaves a half-written CSV where a good one
 ** was, nor the temporary.
 */
+#include "demtrace/probes.h"
 #include "demtrace/run.h"
 #include "engine/out_file.h"
 #include "engine/world_impl.h"
@@ -34,8 +35,9 @@ static int csv_kpi(void *self, const dt_world *w, const char *const *names, cons
     dt_csv_output *csv = self;
     FILE *f = csv->out.f;
     if (!csv->header_written) {
-        fputs("step,time", f);
-        for (int k = 0; k < count; k++) fprintf(f, ",%s", names[k]);
+        /* every column but the step index names its unit (docs/cli.md) */
+        fputs("step,time [s]", f);
+        for (int k = 0; k < count; k++) fprintf(f, ",%s [%s]", names[k], dt_kpi_unit(names[k]));
         fputc('\n', f);
         csv->header_written = true;
     }

@@ -15,7 +15,7 @@ int dt_trace_export_csv(const dt_world *world, const char *csv_path, dt_error *e
     if (dt_out_file_open(&out, csv_path, "the state CSV", err)) return -1;
     FILE *f = out.f;
     const dt_particles *p = &world->particles;
-    fprintf(f, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n");
+    fputs("id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],wz [rad/s],radius [m]\n", f);
     for (int k = 0; k < p->count; k++)
         fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, p->px[k],
                 p->py[k], p->pz[k], p->vx[k], p->vy[k], p->vz[k], p->wx[k], p->wy[k], p->wz[k],

@@ -28,18 +28,24 @@ def run(*args, cwd=None, check=True):
     return proc.returncode, proc.stdout, proc.stderr
 
 
+def column_name(header):
+    """A CSV column's name without its unit: "time [s]" -> "time" (docs/cli.md)."""
+    return header.split(" [", 1)[0]
+
+
 def read_csv(path):
+    """{column name without its unit: [float]} of a CSV demtrace wrote."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    return {key: [float(r[key]) for r in rows] for key in rows[0]}
+    return {column_name(key): [float(r[key]) for r in rows] for key in rows[0]}
 
 
 def summary(stdout):
-    """The "  name value" rows that run and kpi print, as a dict."""
+    """The "  name value [unit]" rows that run and kpi print, as a dict."""
     values = {}
     for line in stdout.splitlines():
         parts = line.split()
-        if len(parts) == 2 and "." in parts[0]:
+        if len(parts) >= 3 and "." in parts[0] and parts[2].startswith("["):
             values[parts[0]] = float(parts[1])
     return values
 

@@ -1,6 +1,7 @@
 """The conventions every command shares (docs/cli.md): --version and the
-build identity a trace records, "--" ending the options, and "-" for
-standard input and output where a file is read or written."""
+build identity a trace records, "--" ending the options, "-" for standard
+input and output where a file is read or written, and the unit of every
+column and table row."""
 import os
 import sqlite3
 import subprocess
@@ -86,6 +87,39 @@ def test_dash_is_standard_input_and_output(tmp):
     assert rc == 2 and err.strip() == ("demtrace export: --vtk writes two files (the spheres and "
                                        "FILE-walls.vtp); expected a file name, not -"), err
     assert sorted(os.listdir(tmp)) == ["card.json", "file.csv", "file.db", "state.csv", "stdin.db"]
+
+
+# every probe (include/demtrace/probes.h) and its unit
+PROBE_UNITS = [("contact.overlap_ratio", "1"), ("contact.normal_elastic_force", "N"), ("contact.normal_force", "N"),
+               ("contact.tangential_spring", "N"), ("contact.rolling_torque", "N m"),
+               ("particle[1].vx", "m/s"), ("particle[1].vy", "m/s"), ("particle[1].vz", "m/s"),
+               ("particle[0].wx", "rad/s"), ("particle[0].wy", "rad/s"), ("particle[0].wz", "rad/s"),
+               ("particle[0].omega_deg", "deg/s"), ("kinetic_energy", "J"), ("max_overlap_ratio", "1"),
+               ("contact_count", "1")]
+
+
+def test_units_in_every_header_and_table(tmp):
+    kpis = "output.kpis=[" + ",".join(f'"{name}"' for name, _ in PROBE_UNITS) + "]"
+    run("run", scene("A-normal-collision.json"), "--steps", "4", "--set", kpis, "--trace", "a.db", "--csv", "a.csv",
+        "--quiet", cwd=tmp)
+    with open(os.path.join(tmp, "a.csv")) as f:
+        header = f.readline().rstrip("\n")
+    assert header == "step,time [s]," + ",".join(f"{n} [{u}]" for n, u in PROBE_UNITS), header
+    # the readers strip the unit: columns by name
+    assert list(clitest.read_csv(os.path.join(tmp, "a.csv"))) == ["step", "time"] + [n for n, _ in PROBE_UNITS]
+    _, out, _ = run("export", "a.db", "--step", "2", "--output", "-", cwd=tmp)
+    assert out.splitlines()[0] == ("id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],"
+                                   "wz [rad/s],radius [m]"), out
+    # the kpi table: "  name value [unit]"
+    golden = os.path.join(clitest.SOURCE, "golden", "D-drawdown-reduced.db")
+    _, out, _ = run("kpi", golden, "--step", "80000")
+    units = {line.split()[0]: line.split()[-1] for line in out.splitlines() if line.startswith("  ")}
+    assert units == {"mass_lower_compartment.state": "[kg]", "voidage.state": "[1]",
+                     "kinetic_energy_density.state": "[J/m^3]", "bulk_density.state": "[kg/m^3]",
+                     "angle_of_repose.top.left": "[deg]", "angle_of_repose.top.right": "[deg]",
+                     "angle_of_repose.top.mean": "[deg]", "angle_of_repose.bottom.left": "[deg]",
+                     "angle_of_repose.bottom.right": "[deg]", "angle_of_repose.bottom.mean": "[deg]"}, out
+    assert abs(clitest.summary(out)["angle_of_repose.bottom.mean"] - 38.7747) < 1e-4, out
 
 
 if __name__ == "__main__":
