@@ -35,6 +35,14 @@ int dt_fail(dt_error *err, dt_error_code code, const char *fmt, ...)
 int dt_error_prefix(dt_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* "PATH: cannot DOING: REASON" (DT_ERR_IO) for a file operation on `path`
+** that failed with `errnum`, the reason said of the path the user gave
+** rather than of a temporary file beside it: "the folder out does not
+** exist", "the folder out is not writable", "out is not a folder", "it is
+** a folder"; other errors in the system's words. DOING: "write the CSV",
+** "create the folder". Returns -1. */
+int dt_fail_file(dt_error *err, const char *path, const char *doing, int errnum);
+
 /* A short name of the code, for reports ("input", "trace", ...). */
 const char *dt_error_code_name(dt_error_code code);
 

@@ -3,9 +3,11 @@
 */
 #include "demtrace/errors.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 int dt_fail(dt_error *err, dt_error_code code, const char *fmt, ...)
 {
@@ -36,6 +38,40 @@ int dt_error_prefix(dt_error *err, const char *fmt, ...)
     memcpy(err->message, prefix, add);
     err->message[add + old] = '\0';
     return -1;
+}
+
+/* The folder a path would be created in, as the user would name it. */
+static void folder_of(const char *path, char *out, size_t size)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash) snprintf(out, size, ".");
+    else if (slash == path) snprintf(out, size, "/");
+    else snprintf(out, size, "%.*s", (int)(slash - path), path);
+}
+
+int dt_fail_file(dt_error *err, const char *path, const char *doing, int errnum)
+{
+    char folder[1024];
+    folder_of(path, folder, sizeof folder);
+    char reason[1200];
+    struct stat st;
+    switch (errnum) {
+    case ENOENT:
+        /* creating, ENOENT means a folder on the way is missing */
+        if (stat(folder, &st) != 0) snprintf(reason, sizeof reason, "the folder %s does not exist", folder);
+        else snprintf(reason, sizeof reason, "%s", strerror(errnum));
+        break;
+    case ENOTDIR: snprintf(reason, sizeof reason, "%s is not a folder", folder); break;
+    case EACCES:
+    case EPERM: snprintf(reason, sizeof reason, "the folder %s is not writable", folder); break;
+    case EROFS: snprintf(reason, sizeof reason, "the folder %s is on a read-only file system", folder); break;
+    case EISDIR: snprintf(reason, sizeof reason, "it is a folder"); break;
+    case EEXIST: snprintf(reason, sizeof reason, "a file of that name exists"); break;
+    case ENOSPC:
+    case EDQUOT: snprintf(reason, sizeof reason, "the disk is full"); break;
+    default: snprintf(reason, sizeof reason, "%s", strerror(errnum)); break;
+    }
+    return dt_fail(err, DT_ERR_IO, "%s: cannot %s: %s", path, doing, reason);
 }
 
 const char *dt_error_code_name(dt_error_code code)

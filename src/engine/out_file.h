@@ -21,7 +21,7 @@ typedef struct dt_out_file {
     FILE *f;              /* NULL once committed or abandoned */
     char path[1024];      /* as given, for messages */
     char temporary[1100]; /* "" for standard output */
-    const char *what;     /* "the CSV", for messages */
+    char doing[96];       /* "write the CSV", for messages */
 } dt_out_file;
 
 /* Open `path` ("-" for standard output) for writing `what` ("the CSV").
@@ -29,17 +29,12 @@ typedef struct dt_out_file {
 int dt_out_file_open(dt_out_file *o, const char *path, const char *what, dt_error *err);
 
 /* Flush, close and rename into place; on any failure the temporary is
-** removed and err names o->path. */
+** removed and err names o->path (dt_fail_file: "PATH: cannot write WHAT:
+** the folder out does not exist"). */
 int dt_out_file_commit(dt_out_file *o, dt_error *err);
 
 /* Close without committing and remove the temporary (no-op when closed). */
 void dt_out_file_abandon(dt_out_file *o);
-
-/* "PATH: cannot write WHAT: REASON" for a creation, write or rename that
-** failed with `errnum`, the reason said of the path rather than of a
-** temporary file: "the folder out does not exist", "the folder out is not
-** writable", "it is a folder". Returns -1. */
-int dt_fail_write(dt_error *err, const char *path, const char *what, int errnum);
 
 /* Create the folder `dir` unless it is one already; the failure says why
 ** ("out/x: cannot create the folder: the folder out does not exist"). */

@@ -181,8 +181,7 @@ int dt_positions_write(const char *path, const dt_scene *scene, dt_error *err)
         (int)sizeof temporary)
         return dt_fail(err, DT_ERR_IO, "%s: cannot write: path too long", path);
     int fd = mkstemp(temporary);
-    if (fd < 0)
-        return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    if (fd < 0) return dt_fail_file(err, path, "write the positions file", errno);
     /* mkstemp creates the file private (0600); a positions file is data to
     ** share like any other output. */
     (void)fchmod(fd, 0644);
@@ -191,7 +190,7 @@ int dt_positions_write(const char *path, const dt_scene *scene, dt_error *err)
         int saved = errno;
         close(fd);
         unlink(temporary);
-        return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path, strerror(saved));
+        return dt_fail_file(err, path, "write the positions file", saved);
     }
     c_locale locale;
     c_locale_enter(&locale);
@@ -215,8 +214,7 @@ int dt_positions_write(const char *path, const dt_scene *scene, dt_error *err)
     }
     if (failed) {
         unlink(temporary);
-        return dt_fail(err, DT_ERR_IO, "%s: cannot write: %s", path,
-                       strerror(saved ? saved : EIO));
+        return dt_fail_file(err, path, "write the positions file", saved ? saved : EIO);
     }
     return 0;
 }

@@ -43,7 +43,7 @@ static int csv_kpi(void *self, const dt_world *w, const char *const *names, cons
     }
     fprintf(f, "%llu,%.9g", (unsigned long long)w->step, (double)w->step * w->dt);
     for (int k = 0; k < count; k++) fprintf(f, ",%.17g", values[k]);
-    if (fputc('\n', f) == EOF) return dt_fail_write(err, csv->out.path, csv->out.what, errno);
+    if (fputc('\n', f) == EOF) return dt_fail_file(err, csv->out.path, csv->out.doing, errno);
     return 0;
 }
 

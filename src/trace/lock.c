@@ -3,8 +3,6 @@
 */
 #include "trace/lock.h"
 
-#include "engine/out_file.h"
-
 #include <errno.h>
 #include <fcntl.h>
 #include <stdbool.h>
@@ -36,7 +34,7 @@ int dt_writer_lock_take(dt_writer_lock *lock, const char *trace_path, dt_error *
         int fd = open(lock->path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
         /* the lock is the first file made beside the trace: its failure is
         ** the trace's folder's, said of the trace */
-        if (fd < 0) return dt_fail_write(err, trace_path, "the trace", errno);
+        if (fd < 0) return dt_fail_file(err, trace_path, "write the trace", errno);
         if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
             int why = errno;
             close(fd);

@@ -15,7 +15,6 @@
 
 #include "demtrace/trace.h"
 #include "dt_build_config.h"
-#include "engine/out_file.h"
 #include "trace/identity.h"
 
 #include <errno.h>
@@ -399,7 +398,7 @@ int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err
     /* made here rather than by SQLite, whose failure would name the
     ** temporary and not say why; an empty file is an empty database */
     int fd = open(temporary, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0) return dt_fail_write(err, path, "the trace", errno);
+    if (fd < 0) return dt_fail_file(err, path, "write the trace", errno);
     close(fd);
     if (connect(s, temporary, SQLITE_OPEN_READWRITE, err)) {
         unlink(temporary);
@@ -418,7 +417,7 @@ int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err
     dt_store_close(s);
     /* an old trace's WAL must not meet the new file */
     if (rc == 0 && overwrite) rc = remove_file(path, "-wal", err) || remove_file(path, "-shm", err);
-    if (rc == 0 && rename(temporary, path) != 0) rc = dt_fail_write(err, path, "the trace", errno);
+    if (rc == 0 && rename(temporary, path) != 0) rc = dt_fail_file(err, path, "write the trace", errno);
     if (rc) {
         unlink(temporary);
         remove_file(temporary, "-journal", NULL);

@@ -455,8 +455,9 @@ static void positions_write_replaces_whole(void)
     snprintf(missing, sizeof missing, "%s/no/such/dir/pos.csv", dir);
     CHECK(dt_positions_write(missing, &s, &e) < 0);
     CHECK(e.code == DT_ERR_IO);
-    char expected[1000];
-    snprintf(expected, sizeof expected, "%s: cannot write: No such file or directory", missing);
+    char expected[2000];
+    snprintf(expected, sizeof expected, "%s: cannot write the positions file: the folder %s/no/such/dir "
+             "does not exist", missing, dir);
     CHECK_STR(e.message, expected);
     CHECK(files_in(dir) == 1);
     dt_scene_free(&s);
