@@ -1,14 +1,13 @@
 /*
 ** A file the tool writes (a CSV, a VTK file, a card, a deck file), and the
-** folders it makes for them: a file is written
-** whole or not at all, and every failure said in terms of the path the user
-** gave.
+** folders it makes for them: a file is written whole or not at all, and
+** every failure is said of the path the user gave (docs/cli.md).
 **
-** The bytes go to a temporary file beside PATH ("PATH.partial-PID"), renamed
-** over PATH once complete, so an interrupted or failed write never leaves a
-** half-written file where a good one was; every failure, the rename's
-** included, removes the temporary. "-" is standard output, written directly
-** (there is nothing to rename).
+** The bytes go to a temporary file beside PATH ("PATH.partial-PID"), synced
+** and renamed over PATH once complete, so an interrupted or failed write
+** never leaves a half-written file where a good one was; every failure, the
+** rename's included, removes the temporary. "-" is standard output, written
+** directly (there is nothing to rename).
 */
 #ifndef DT_ENGINE_OUT_FILE_H
 #define DT_ENGINE_OUT_FILE_H
