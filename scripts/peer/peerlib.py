@@ -62,10 +62,15 @@ def last_dump_step(dump):
     return step
 
 
+def column_name(header):
+    """A CSV column's name without its unit: "time [s]" -> "time" (docs/cli.md)."""
+    return header.split(" [", 1)[0]
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    return {key: [float(r[key]) for r in rows] for key in rows[0]}
+    return {column_name(key): [float(r[key]) for r in rows] for key in rows[0]}
 
 
 # ---- the probes of scenes A, B and C from either code --------------------
@@ -108,23 +113,6 @@ def demtrace_probes(series):
             "vy": pick("particle[0].vy"), "omega_deg": pick("particle[0].omega_deg")}
 
 
-def spring_of_displacement(probes, scene_file):
-    """Under the liggghts convention the contact's history is the tangential
-    displacement xi, m, and contact.tangential_spring reports |xi|: the
-    spring force is k_t |xi|, k_t = 8 G* sqrt(R* delta) (scene B: two equal
-    spheres of the scene's one material)."""
-    import json
-    scene = json.load(open(scene_file))
-    material = next(iter(scene["materials"].values()))
-    radius = scene["particles"][0]["radius"]
-    g, nu = material["shear_modulus"], material["poisson"]
-    g_star = g / (2 * (2 - nu))
-    out = []
-    for xi, ratio in zip(probes["tangential_force"], probes["overlap_ratio"]):
-        out.append(8 * g_star * math.sqrt(0.5 * radius * ratio * radius) * xi)
-    return out
-
-
 def metrics(kind, probes, sample_dt):
     """The scene's curve metrics; the same function for both codes."""
     overlap = probes["overlap_ratio"]
@@ -165,6 +153,7 @@ def export_positions(binary, trace, step, out):
     with open(state) as f, open(out, "w") as g:
         g.write("# demtrace positions v1\n# x,y,z,radius in m, one particle per line\n")
         for row in csv.DictReader(f):
+            row = {column_name(k): v for k, v in row.items()}
             g.write(f"{row['x']},{row['y']},{row['z']},{row['radius']}\n")
     os.remove(state)
 
@@ -174,7 +163,7 @@ def kpis(binary, positions, scene):
     proc = demtrace(binary, "kpi", "--positions", positions, "--scene", scene, check=False)
     values = {}
     for line in proc.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and "." in parts[0]:
+        parts = line.split()  # name value [unit]
+        if len(parts) >= 3 and "." in parts[0] and parts[2].startswith("["):
             values[parts[0]] = float(parts[1])
     return values

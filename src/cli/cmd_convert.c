@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "demtrace/convert.h"
 #include "demtrace/scene.h"
+#include "engine/out_file.h"
 #include "scene/text.h"
 
 #include <stdio.h>
@@ -22,7 +23,7 @@ const char dt_cmd_convert_usage[] =
     "by c_from / c_to and written explicitly. Prints what changed and why, and\n"
     "what no parameter can carry across (the Coulomb and rolling limits) on\n"
     "stderr; an interaction's clamp_normal_force is kept as it is. Writes the\n"
-    "card to FILE, or alone to stdout.\n"
+    "card to FILE, or alone to stdout. CARD.json may be - for standard input.\n"
     "\n"
     "example:\n"
     "  demtrace convert card.json --from edem --to pfc --output card-pfc.json\n"
@@ -77,11 +78,13 @@ int dt_cmd_convert(int argc, char **argv)
         if (!output) {
             fputs(card, stdout);
         } else {
-            FILE *f = fopen(output, "w");
-            if (!f || fputs(card, f) == EOF || fclose(f) != 0)
-                rc = dt_fail(&err, DT_ERR_IO, "%s: cannot write the card", output);
-            else
-                printf("wrote %s\n", output);
+            dt_out_file out;
+            rc = dt_out_file_open(&out, output, "the card", &err);
+            if (rc == 0) {
+                fputs(card, out.f);
+                rc = dt_out_file_commit(&out, &err);
+            }
+            if (rc == 0 && strcmp(output, "-") != 0) printf("wrote %s\n", output);
         }
     }
     free(text);
