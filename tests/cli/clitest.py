@@ -50,6 +50,15 @@ def summary(stdout):
     return values
 
 
+def rows(path, sql, *args):
+    """Every row of a query on the SQLite file `path` (a trace)."""
+    db = sqlite3.connect(path)
+    try:
+        return db.execute(sql, args).fetchall()
+    finally:
+        db.close()
+
+
 def first_differing_recorded_step(a, b):
     """The first step both traces recorded whose state hashes differ (None: none)."""
     db = sqlite3.connect(a)

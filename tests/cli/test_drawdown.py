@@ -11,21 +11,16 @@ have), and `demtrace kpi` measuring the trace's last snapshot gives the
 final KPIs the run recorded (the measurement code against itself on another
 path: from a restored snapshot, not from the running world)."""
 import os
-import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import SOURCE, main, near, report, run, summary  # noqa: E402
+from clitest import SOURCE, main, near, report, rows, run, summary  # noqa: E402
 
 GOLDEN = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
 
 
 def recorded(sql):
-    db = sqlite3.connect(GOLDEN)
-    try:
-        return db.execute(sql).fetchall()
-    finally:
-        db.close()
+    return rows(GOLDEN, sql)
 
 
 def test_reduced_drawdown_flows_and_forms_heaps(_tmp):

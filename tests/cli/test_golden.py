@@ -21,18 +21,14 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import SOURCE, first_differing_recorded_step, main, report, run  # noqa: E402
+from clitest import SOURCE, first_differing_recorded_step, main, report, rows, run  # noqa: E402
 
 GOLDEN = os.path.join(SOURCE, "golden")
 IDENTITY = "build_version, build_compiler, build_type, build_flags, cpu_model"
 
 
 def query(path, sql, *args):
-    db = sqlite3.connect(path)
-    try:
-        return db.execute(sql, args).fetchone()
-    finally:
-        db.close()
+    return rows(path, sql, *args)[0]
 
 
 def golden_args(golden, trace, *extra):
@@ -99,10 +95,10 @@ def test_every_golden_states_its_toolchain_and_tolerances(tmp):
     assert golden_names() == EXPECTED, f"golden/ holds {golden_names()}, expected {EXPECTED}"
     for name in golden_names():
         path = os.path.join(GOLDEN, name)
-        rows = dict(sqlite3.connect(path).execute("SELECT name, coalesce(value, text) FROM golden").fetchall())
+        table = dict(rows(path, "SELECT name, coalesce(value, text) FROM golden"))
         for key in ("kpi_rel_tol", "kpi_abs_tol", "position_abs_tol", "velocity_abs_tol", "toolchain", "command"):
-            assert key in rows, f"{name}: no {key} in its golden table"
-        assert "gcc 12.2" in rows["toolchain"] and "x86_64" in rows["toolchain"], rows["toolchain"]
+            assert key in table, f"{name}: no {key} in its golden table"
+        assert "gcc 12.2" in table["toolchain"] and "x86_64" in table["toolchain"], table["toolchain"]
         assert query(path, "SELECT status FROM runs")[0] == "completed"
     report(f"{len(golden_names())} golden traces, "
            f"{sum(os.path.getsize(os.path.join(GOLDEN, n)) for n in golden_names()) / 1e6:.1f} MB")

@@ -9,7 +9,7 @@ import re
 import shutil
 import subprocess
 
-from clitest import DEMTRACE, main, read_csv, report, run, scene, skip
+from clitest import main, read_csv, report, run, scene, skip
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 

@@ -6,11 +6,10 @@ bad limits are refused with the file, the path and what was expected."""
 import json
 import os
 import shutil
-import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene  # noqa: E402
+from clitest import main, report, rows, run, scene  # noqa: E402
 
 # Scene A's spheres 10 m apart, G = 100 MPa, dt = 1.5 x the Rayleigh step
 # (allowed): they meet after ~620 steps and the coarse contact creates energy.
@@ -30,14 +29,6 @@ BLOW_UP = {
          "fixed_rotation": True},
     ],
 }
-
-
-def rows(db, sql):
-    con = sqlite3.connect(db)
-    try:
-        return con.execute(sql).fetchall()
-    finally:
-        con.close()
 
 
 def test_energy_blow_up_stops_with_event_and_last_good_snapshot(tmp):

@@ -2,11 +2,10 @@
 the analytical and expected results of the spec (scenes.md)."""
 import math
 import os
-import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, near, read_csv, report, run, scene  # noqa: E402
+from clitest import main, near, read_csv, report, rows, run, scene  # noqa: E402
 
 
 def run_cases(tmp, scene_file, *extra):
@@ -68,11 +67,7 @@ def scene_a_rebounds(tmp, name, settings):
 
 
 def normal_clamps(trace):
-    db = sqlite3.connect(trace)
-    try:
-        return db.execute("SELECT value FROM stats WHERE name = 'normal_clamps'").fetchone()[0]
-    finally:
-        db.close()
+    return rows(trace, "SELECT value FROM stats WHERE name = 'normal_clamps'")[0][0]
 
 
 def test_scene_a_rebounds_at_its_restitution_in_every_convention(tmp):
