@@ -193,6 +193,21 @@ int dt_store_run(dt_store *s, const char *sql, const char *doing, dt_error *err,
     return row < 0 ? -1 : 0;
 }
 
+int dt_store_row_int64s(dt_store *s, const char *sql, const char *doing, dt_error *err, int64_t *out,
+                        int count, const char *types, ...)
+{
+    for (int c = 0; c < count; c++) out[c] = 0;
+    sqlite3_stmt *st;
+    if (dt_store_prepare(s, &st, sql, err)) return -1;
+    va_list ap;
+    va_start(ap, types);
+    int row = dt_store_vquery(s, st, doing, err, types, ap);
+    va_end(ap);
+    for (int c = 0; row > 0 && c < count; c++) out[c] = sqlite3_column_int64(st, c);
+    sqlite3_finalize(st);
+    return row;
+}
+
 int dt_store_begin(dt_store *s, dt_error *err)
 {
     if (s->in_transaction) return 0;

@@ -57,6 +57,11 @@ int dt_store_vquery(dt_store *s, sqlite3_stmt *st, const char *doing, dt_error *
 /* Prepare, bind, step once and finalize: for statements run once. */
 int dt_store_run(dt_store *s, const char *sql, const char *doing, dt_error *err,
                  const char *types, ...);
+/* Prepare, bind, step once and finalize, reading the row's first `count`
+** columns as integers into out (zeros when there is no row): 1 a row,
+** 0 none, -1 error. For the one-row queries of counts and settings. */
+int dt_store_row_int64s(dt_store *s, const char *sql, const char *doing, dt_error *err, int64_t *out,
+                        int count, const char *types, ...);
 /* The next row of a query started by dt_store_query: 1, 0 or -1. */
 int dt_store_next(dt_store *s, sqlite3_stmt *st, const char *doing, dt_error *err);
 

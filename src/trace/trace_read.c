@@ -58,20 +58,11 @@ void dt_hash_group_list(unsigned groups, char *out, size_t size)
 
 int dt_store_resolve_run(dt_store *s, int64_t run, int64_t *out, dt_error *err)
 {
-    sqlite3_stmt *st;
-    if (dt_store_prepare(s, &st, "SELECT count(*), min(id), max(id), "
-                         "sum(id = ?1) FROM runs", err))
+    int64_t row[4];  /* count, first and last id, whether `run` exists */
+    if (dt_store_row_int64s(s, "SELECT count(*), min(id), max(id), sum(id = ?1) FROM runs", "listing the runs",
+                            err, row, 4, "i", run) < 0)
         return -1;
-    int row = dt_store_query(s, st, "listing the runs", err, "i", run);
-    int64_t count = 0, first = 0, last = 0, exists = 0;
-    if (row > 0) {
-        count = sqlite3_column_int64(st, 0);
-        first = sqlite3_column_int64(st, 1);
-        last = sqlite3_column_int64(st, 2);
-        exists = sqlite3_column_int64(st, 3);
-    }
-    sqlite3_finalize(st);
-    if (row < 0) return -1;
+    int64_t count = row[0], first = row[1], last = row[2], exists = row[3];
     if (count == 0) return dt_fail(err, DT_ERR_TRACE, "%s: the trace holds no runs", s->path);
     if (run == 0) {
         *out = last;

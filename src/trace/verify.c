@@ -118,20 +118,11 @@ static int check_types(dt_store *s, const table_types *t, int64_t run, dt_verify
 /* Values the writer can never have written. */
 static int check_run_values(dt_store *s, const dt_trace_run_info *i, dt_verify_run *v, dt_error *err)
 {
-    sqlite3_stmt *st;
-    if (dt_store_prepare(s, &st, "SELECT hash_stride, snapshot_every, threads, resumed FROM runs "
-                         "WHERE id = ?1", err))
+    int64_t row[4];  /* hash_stride, snapshot_every, threads, resumed */
+    if (dt_store_row_int64s(s, "SELECT hash_stride, snapshot_every, threads, resumed FROM runs WHERE id = ?1",
+                            "reading the run's row", err, row, 4, "i", i->id) < 0)
         return -1;
-    int row = dt_store_query(s, st, "reading the run's row", err, "i", i->id);
-    int64_t stride = 0, every = 0, threads = 0, resumed = 0;
-    if (row > 0) {
-        stride = sqlite3_column_int64(st, 0);
-        every = sqlite3_column_int64(st, 1);
-        threads = sqlite3_column_int64(st, 2);
-        resumed = sqlite3_column_int64(st, 3);
-    }
-    sqlite3_finalize(st);
-    if (row < 0) return -1;
+    int64_t stride = row[0], every = row[1], threads = row[2], resumed = row[3];
     if (threads < 1) return fail(v, "runs row: threads is %" PRId64 ", expected at least 1", threads);
     if (!(i->time_step > 0) || !isfinite(i->time_step))
         return fail(v, "runs row: time_step is %.17g, expected a positive number of seconds", i->time_step);
