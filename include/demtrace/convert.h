@@ -2,7 +2,7 @@
 ** demtrace convert: a material/interaction card from one convention to
 ** another, so that the forces agree where an exact mapping exists, with a
 ** readable explanation of every change and of every detail that has none
-** (spec: models.md, Conventions; docs/conventions.md).
+** (docs/conventions.md).
 **
 ** A card is a JSON object with the scene format's "materials" (optional,
 ** copied through) and "interactions" (required), and optionally

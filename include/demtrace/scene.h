@@ -31,7 +31,7 @@ typedef enum dt_model_kind {
     DT_MODEL_EEPA = 1
 } dt_model_kind;
 
-/* How the "same" model is implemented by a given code (spec: models.md,
+/* How the "same" model is implemented by a given code (docs/models.md,
 ** Conventions). */
 typedef enum dt_convention {
     DT_CONVENTION_EDEM = 0,

@@ -16,7 +16,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-/* EEPA history of one contact (spec: models.md, EEPA). */
+/* EEPA history of one contact (docs/models.md, EEPA). */
 typedef struct dt_eepa_state {
     double delta_e;      /* plastic overlap of the envelope, fixes the adhesion branch */
     double delta_p_m;    /* delta_p^m: offset of the current k_2 branch */

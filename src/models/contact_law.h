@@ -1,6 +1,6 @@
 /*
 ** The contact law: from the geometry of one live contact and its history to
-** the normal, tangential and rolling forces (spec: models.md).
+** the normal, tangential and rolling forces (docs/models.md).
 **
 ** One inline function serves particle-particle and particle-wall contacts
 ** and every model; the `eepa` and `rolling` flags and the convention's rules

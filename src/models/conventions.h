@@ -1,5 +1,5 @@
 /*
-** The conventions table (spec: models.md, Conventions): the implementation
+** The conventions table (docs/conventions.md): the implementation
 ** details in which codes differ for the "same" model, one row per code.
 ** Where a code's behaviour is not documented publicly the row follows edem;
 ** docs/conventions.md says which entries those are. No row clamps the total

@@ -1,5 +1,5 @@
 /*
-** EEPA normal force with its history (spec: models.md, EEPA).
+** EEPA normal force with its history (docs/models.md, EEPA).
 **
 **   F = F_0 + min(k_1 d^m, max(k_2 (d^m - d_p^m), -k_a d^chi))
 **

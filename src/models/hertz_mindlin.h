@@ -1,5 +1,5 @@
 /*
-** Hertz normal force (spec: models.md, Hertz-Mindlin).
+** Hertz normal force (docs/models.md, Hertz-Mindlin).
 **
 **   F_n^H = (4/3) E* sqrt(R*) delta^(3/2),  k_n = 2 E* sqrt(R* delta)
 **

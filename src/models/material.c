@@ -1,6 +1,6 @@
 /*
 ** Material-level formulas shared by the scene loader and the engine
-** (spec: models.md, "Restitution and damping ratio" and "Time step"; the
+** (docs/models.md, "Damping ratio" and "Time step"; the
 ** sphere's mass and inertia).
 */
 #include <math.h>

@@ -1,6 +1,6 @@
 /*
 ** Rolling resistance type C: an elastic-perfectly-plastic spring on the
-** bending rotation, no damping (spec: models.md).
+** bending rotation, no damping (docs/models.md).
 **
 **   k_r = k_t R*^2,  M = rotate(M_prev) - k_r dtheta_b,  |M| <= limit
 **   dtheta_b = (w_rel - (w_rel . n) n) dt

@@ -1,6 +1,6 @@
 /*
 ** Tangential force with history: the incremental Mindlin spring and its
-** Coulomb limit, in the two ways codes implement it (spec: models.md).
+** Coulomb limit, in the two ways codes implement it (docs/models.md).
 **
 ** Force history (edem, pfc): the stored spring S is carried into the new
 ** tangent plane keeping its length, then S -= k_t v_t dt; |S| <= limit with

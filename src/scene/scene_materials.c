@@ -22,7 +22,7 @@ static const char *const interaction_keys[] = {
     "beta_normal", "beta_tangential", "clamp_normal_force", "eepa", NULL};
 
 /* The EEPA parameters: all required, each with its admissible range
-** (spec: models.md, EEPA). */
+** (docs/models.md, EEPA). */
 typedef struct eepa_field {
     const char *key;
     dt_range range;

@@ -132,7 +132,7 @@ static void hertz_elastic_explicit_euler_drift(void)
 /* An independent reference for the realized restitution, written for this
 ** test: the overlap d of the head-on collision obeys
 **     m* d'' = -F_n,  F_n = (4/3) E* sqrt(R*) d^(3/2) + 2 c beta sqrt(m* k_n) d',
-**     k_n = 2 E* sqrt(R* d)        (spec: models.md, Hertz-Mindlin)
+**     k_n = 2 E* sqrt(R* d)        (docs/models.md, Hertz-Mindlin)
 ** with F_n held at >= 0 where the pair clamps. Classical fourth-order
 ** Runge-Kutta at 1/100 of the engine's time step, from d = 0, d' = v until
 ** d is 0 again; the restitution is the exit speed over v. */
@@ -175,7 +175,7 @@ static double reference_restitution(const collision_setup *s, double v)
 
 /* The realized restitution of the damped Hertz contact.
 **
-** No convention clamps the total normal force (spec: models.md, the
+** No convention clamps the total normal force (docs/conventions.md, the
 ** correction of 2026-12-17): edem and liggghts damp with
 ** 2 sqrt(5/6) beta(e) sqrt(m* k_n) and pfc, with its factor 1, reproduces
 ** them when beta is typed as beta(e) sqrt(5/6), as the source does. The

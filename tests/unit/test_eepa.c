@@ -1,6 +1,6 @@
 /*
 ** EEPA: the branches, their switches, the history and the contact's life
-** (spec: models.md, EEPA), driven by prescribed overlap paths and by scene A.
+** (docs/models.md, EEPA), driven by prescribed overlap paths and by scene A.
 */
 #include "engine/world_impl.h"
 #include "fixtures.h"

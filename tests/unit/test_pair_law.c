@@ -1,6 +1,6 @@
 /*
 ** The particle-particle contact law against a reference written for this
-** test from the spec's formulas (spec: models.md), never from the
+** test from the spec's formulas (docs/models.md), never from the
 ** production headers: two unequal spheres of two materials, overlapping
 ** along an oblique normal, with velocities and spins on every axis.
 **
