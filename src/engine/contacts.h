@@ -16,18 +16,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-/* EEPA history of one contact (docs/models.md, EEPA). */
-typedef struct dt_eepa_state {
-    double delta_e;      /* plastic overlap of the envelope, fixes the adhesion branch */
-    double delta_p_m;    /* delta_p^m: offset of the current k_2 branch */
-    double delta_prev;   /* overlap at the previous evaluation */
-    double f_min;        /* adhesion branch: minimum force, N (from delta_e) */
-    double k_a;          /* adhesion branch stiffness (from delta_e) */
-    int32_t branch;      /* dt_eepa_branch of the previous evaluation */
-    int32_t pad;         /* keeps the canonical bytes free of holes */
-} dt_eepa_state;
-
-enum dt_eepa_branch { DT_EEPA_LOADING = 0, DT_EEPA_UNLOADING = 1, DT_EEPA_ADHESION = 2 };
+#include "models/pair_params.h"
 
 typedef struct dt_contact_list {
     int count, capacity;

@@ -28,7 +28,7 @@ static void phase_before(void *context, int worker, int workers)
     int begin, end;
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
     if (world->integrator->before_forces)
-        record_displacement(world, worker, world->integrator->before_forces(world, begin, end));
+        record_displacement(world, worker, world->integrator->before_forces(&world->particles, world->dt, begin, end));
     if (world->options.nondeterministic) dt_gravity_only_range(world, begin, end);
 }
 
@@ -48,7 +48,7 @@ static void phase_after(void *context, int worker, int workers)
     int begin, end;
     dt_pool_range(world->particles.count, worker, workers, &begin, &end);
     if (world->integrator->after_forces) {
-        double max2 = world->integrator->after_forces(world, begin, end);
+        double max2 = world->integrator->after_forces(&world->particles, world->dt, begin, end);
         if (!world->integrator->forces_after_drift) record_displacement(world, worker, max2);
     }
     world->worker[worker].first_nonfinite = first_nonfinite(&world->particles, begin, end);

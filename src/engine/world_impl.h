@@ -22,38 +22,10 @@
 #include "engine/bytes.h"
 #include "engine/contacts.h"
 #include "engine/state.h"
+#include "models/pair_params.h"
 
 struct dt_pool;
 struct dt_integrator;
-
-/* Everything the force kernel needs about one material pair, precomputed
-** once: the kernel never looks at the scene. */
-typedef struct dt_pair_params {
-    bool defined;
-    dt_model_kind model;
-    int32_t has_rolling;    /* 0 or 1; not a bool, which the vectorised law cannot gather */
-    int32_t clamp_normal;   /* 0 or 1: Hertz-Mindlin total normal force held at >= 0 */
-    double e_star;          /* E*, Pa */
-    double g_star;          /* G*, Pa */
-    double damp_normal;     /* 2 c_conv beta_n: F_n^d = damp_normal sqrt(m* k_n) rate */
-    double damp_tangential; /* 2 c_conv beta_t */
-    double root_kt_over_kn; /* sqrt(k_t / k_n) = sqrt(4 G* / E*) for Hertz-Mindlin */
-    double friction;        /* mu_s */
-    double rolling_friction;/* mu_r (0 without rolling) */
-    /* EEPA (model == DT_MODEL_EEPA) */
-    double eepa_f0, eepa_lambda, eepa_m, eepa_chi, eepa_gamma, eepa_ksf;
-    double eepa_lambda_pow;  /* lambda_p^(1/m) */
-} dt_pair_params;
-
-/* Implementation details that differ between codes (models.md, Conventions). */
-typedef struct dt_convention_rules {
-    double damping_factor;       /* c_conv */
-    bool displacement_history;   /* liggghts: xi += v_t dt, S = -k_t xi */
-    bool limit_includes_damping; /* liggghts: |F_t| <= mu |F_n| with damping */
-    bool rotate_rolling;         /* re-project M into the new tangent plane */
-} dt_convention_rules;
-
-/* the table of them: models/conventions.h */
 
 /* Counters written into the trace's statistics (sums over workers are
 ** integers, so their order does not matter). */

@@ -2,10 +2,10 @@
 ** and not symplectic: an undamped contact gains energy (see tests). */
 #include "integrators/integrator.h"
 
-static double explicit_euler_after(dt_world *world, int begin, int end)
+static double explicit_euler_after(dt_particles *p, double dt, int begin, int end)
 {
-    double max2 = dt_drift(&world->particles, begin, end, world->dt);
-    dt_kick(&world->particles, begin, end, world->dt);
+    double max2 = dt_drift(p, begin, end, dt);
+    dt_kick(p, begin, end, dt);
     return max2;
 }
 

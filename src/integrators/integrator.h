@@ -20,9 +20,12 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/world_impl.h"
+#include "demtrace/scene.h"
+#include "engine/state.h"
 
-typedef double (*dt_integrator_stage)(dt_world *world, int begin, int end);
+/* A stage sees the particles only: it advances particles [begin, end) over
+** one time step dt (s). */
+typedef double (*dt_integrator_stage)(dt_particles *p, double dt, int begin, int end);
 
 typedef struct dt_integrator {
     dt_integrator_kind kind;

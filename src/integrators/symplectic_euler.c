@@ -2,10 +2,10 @@
 ** codes): kick with the forces at t_n, then drift with the new velocity. */
 #include "integrators/integrator.h"
 
-static double symplectic_euler_after(dt_world *world, int begin, int end)
+static double symplectic_euler_after(dt_particles *p, double dt, int begin, int end)
 {
-    dt_kick(&world->particles, begin, end, world->dt);
-    return dt_drift(&world->particles, begin, end, world->dt);
+    dt_kick(p, begin, end, dt);
+    return dt_drift(p, begin, end, dt);
 }
 
 const dt_integrator dt_symplectic_euler = {

@@ -3,15 +3,15 @@
 ** snapshot) because the first half kick of the next step needs them. */
 #include "integrators/integrator.h"
 
-static double velocity_verlet_before(dt_world *world, int begin, int end)
+static double velocity_verlet_before(dt_particles *p, double dt, int begin, int end)
 {
-    dt_kick(&world->particles, begin, end, 0.5 * world->dt);
-    return dt_drift(&world->particles, begin, end, world->dt);
+    dt_kick(p, begin, end, 0.5 * dt);
+    return dt_drift(p, begin, end, dt);
 }
 
-static double velocity_verlet_after(dt_world *world, int begin, int end)
+static double velocity_verlet_after(dt_particles *p, double dt, int begin, int end)
 {
-    dt_kick(&world->particles, begin, end, 0.5 * world->dt);
+    dt_kick(p, begin, end, 0.5 * dt);
     return 0.0;
 }
 

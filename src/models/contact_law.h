@@ -13,8 +13,8 @@
 
 #include <stdbool.h>
 
-#include "engine/contacts.h"
-#include "engine/world_impl.h"
+#include "models/convention_rules.h"
+#include "models/pair_params.h"
 #include "models/eepa.h"
 #include "models/hertz_mindlin.h"
 #include "models/rolling_c.h"

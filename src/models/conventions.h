@@ -13,7 +13,8 @@
 #ifndef DT_MODELS_CONVENTIONS_H
 #define DT_MODELS_CONVENTIONS_H
 
-#include "engine/world_impl.h"
+#include "demtrace/scene.h"
+#include "models/convention_rules.h"
 
 /* sqrt(5/6) rounded to double. */
 #define SQRT_5_6 0.9128709291752769

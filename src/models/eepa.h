@@ -14,8 +14,7 @@
 
 #include <math.h>
 
-#include "engine/contacts.h"
-#include "engine/world_impl.h"
+#include "models/pair_params.h"
 
 /* delta^exponent with the Hertz-like exponent 1.5 computed exactly as the
 ** Hertz model does, so that EEPA with m = 1.5 and no plasticity reproduces

@@ -12,7 +12,7 @@
 
 #include <math.h>
 
-#include "engine/world_impl.h"
+#include "models/pair_params.h"
 
 __attribute__((always_inline)) static inline double dt_hertz_normal(const dt_pair_params *pp, double root,
                                                                     double overlap, double *k_n)

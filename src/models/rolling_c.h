@@ -8,7 +8,7 @@
 #ifndef DT_MODELS_ROLLING_C_H
 #define DT_MODELS_ROLLING_C_H
 
-#include "engine/world_impl.h"
+#include "models/convention_rules.h"
 #include "models/vec3.h"
 
 /* moment: the stored M on i, updated in place. Selects, not branches (see

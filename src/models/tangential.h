@@ -14,7 +14,8 @@
 #ifndef DT_MODELS_TANGENTIAL_H
 #define DT_MODELS_TANGENTIAL_H
 
-#include "engine/world_impl.h"
+#include "models/convention_rules.h"
+#include "models/pair_params.h"
 #include "models/vec3.h"
 
 /* history: S (force) or xi (displacement); v_t: tangential relative velocity

@@ -1,0 +1,18 @@
+/*
+** The implementation details in which codes differ for the "same" model
+** (docs/conventions.md): one row of models/conventions.h's table, read by
+** the contact law at compile time.
+*/
+#ifndef DT_MODELS_CONVENTION_RULES_H
+#define DT_MODELS_CONVENTION_RULES_H
+
+#include <stdbool.h>
+
+typedef struct dt_convention_rules {
+    double damping_factor;       /* c_conv */
+    bool displacement_history;   /* liggghts: xi += v_t dt, S = -k_t xi */
+    bool limit_includes_damping; /* liggghts: |F_t| <= mu |F_n| with damping */
+    bool rotate_rolling;         /* re-project M into the new tangent plane */
+} dt_convention_rules;
+
+#endif
