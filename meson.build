@@ -35,13 +35,20 @@ endif
 
 # Each source folder appends its files here; the library is one archive.
 demtrace_sources = []
-subdir('src/engine')
-subdir('src/models')
-subdir('src/integrators')
-subdir('src/scene')
+# in the layers' order (docs/architecture.md): each includes only those above it here
+subdir('src/common')
 subdir('src/kpi')
+subdir('src/models')
+subdir('src/scene')
+subdir('src/state')
+subdir('src/integrators')
+subdir('src/engine')
 subdir('src/trace')
-subdir('src/tools')
+subdir('src/run')
+subdir('src/compare')
+subdir('src/studies')
+subdir('src/peers')
+subdir('src/export')
 
 build_flags = ' '.join(fp_args + get_option('c_args'))
 config = configuration_data()

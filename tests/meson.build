@@ -5,6 +5,11 @@ harness_dep = declare_dependency(link_with : harness,
   include_directories : include_directories('.'))
 test_env = ['DEMTRACE=' + demtrace_exe.full_path(),
             'DEMTRACE_SOURCE=' + meson.project_source_root()]
+# The layers of docs/architecture.md: each folder of src/ uses only those
+# below it (includes and the library objects' symbols).
+test('layers', find_program('/usr/bin/python3'),
+     args : [files('../scripts/check_layers.py'), meson.project_build_root()],
+     suite : 'unit', depends : libdemtrace)
 subdir('unit')
 subdir('cli')
 subdir('fuzz')

@@ -3,7 +3,7 @@
 ** deterministic and the non-deterministic mode, all into one trace; then
 ** hash agreement per step across runs, the spread of every KPI per mode,
 ** and the wall-time cost of determinism measured in the same audit
-** (spec: trace.md, "audit").
+** (docs/determinism.md, "The audit").
 */
 #ifndef DEMTRACE_AUDIT_H
 #define DEMTRACE_AUDIT_H

@@ -1,6 +1,5 @@
 /*
-** demtrace bisect: where two recorded runs part (spec: trace.md, "bisect";
-** how-to: docs/bisect.md).
+** demtrace bisect: where two recorded runs part (docs/bisect.md).
 **
 ** Bitwise: the runs' recorded step hashes are compared at the steps both
 ** recorded; the first that differs is pinned to the exact step by

@@ -1,6 +1,6 @@
 /*
-** demtrace diff: a run against a golden trace (spec: trace.md, "diff" and
-** "Golden traces"; the golden table: docs/trace-schema.md, "golden").
+** demtrace diff: a run against a golden trace (docs/bisect.md,
+** "diff against a golden trace"; the golden table: docs/trace-schema.md, "golden").
 **
 ** The verdict: a run whose recorded hashes equal the golden's at every
 ** step both recorded (the hash strides may differ), that ends where the

@@ -1,5 +1,5 @@
 /*
-** demtrace measurements: identical post-processing (spec: measurements.md).
+** demtrace measurements: identical post-processing (docs/measurements.md).
 **
 ** Every measurement here is a pure function of a state view (positions,
 ** velocities, radii, masses) and bin definitions. Nothing reads the engine's
@@ -172,7 +172,7 @@ typedef struct dt_repose_result {
     double mean_angle_deg;      /* of the two sides */
 } dt_repose_result;
 
-/* Defaults of measurements.md / drawdown.md at scale S (x stretched by S):
+/* Defaults of docs/measurements.md and docs/scenes.md at scale S (x stretched by S):
 ** top: x in [0, 0.25 S], z in [0.5, 0.7], 50 S x 40 bins; bottom: x in
 ** [0, 0.25 S], z in [0, 0.3], 50 S x 60 bins; both a 0.05 m slice through the
 ** middle of the 0.2 m depth, window 20-80 %. The bin size (5 mm) is kept
@@ -181,7 +181,7 @@ typedef struct dt_repose_result {
 dt_repose_params dt_default_top_repose(double scale);
 dt_repose_params dt_default_bottom_repose(double scale);
 
-/* The grid-image method, both sides (measurements.md):
+/* The grid-image method, both sides (docs/measurements.md):
 ** 1. image: a bin is occupied when any sphere's volume intersects it;
 ** 2. the heap: the cells 4-connected to an occupied cell of the floor row
 **    (and, for a heap against the wall, of the wall column), by flood fill;

@@ -1,7 +1,7 @@
 /*
 ** demtrace perturbations: a debug aid that flips the last bit of one
 ** particle's state after one step, so that bisect can be tested end to end
-** (spec: trace.md, "bisect"; docs/bisect.md).
+** (docs/bisect.md, "A perturbation the record does not show").
 **
 ** "STEP:PARTICLE:FIELD" (FIELD one of x y z vx vy vz wx wy wz) flips the
 ** least significant bit of the field's double in the state after step STEP,

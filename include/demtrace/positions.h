@@ -1,7 +1,7 @@
 /*
 ** demtrace positions files: the starting positions and radii of a scene's
 ** particles as plain text, so that two engines, or two runs, can start from
-** identical positions (spec: scenes.md, D; format: docs/scene-format.md).
+** identical positions (docs/scenes.md, "The draw-down"; format: docs/scene-format.md).
 **
 **   # demtrace positions v1
 **   x,y,z,radius

@@ -1,6 +1,6 @@
 /*
 ** demtrace probes: the named scalar time series a scene can ask for in
-** "output.kpis" (spec: scenes.md lists the KPIs of each scene).
+** "output.kpis" (docs/measurements.md, "Probes").
 **
 **   contact.overlap_ratio        delta / R_i of the watched contact
 **   contact.normal_elastic_force F_n^elastic of the watched contact, N

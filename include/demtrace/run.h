@@ -87,4 +87,19 @@ dt_csv_output *dt_csv_output_open(const char *path, dt_error *err);
 dt_output dt_csv_output_make(dt_csv_output *csv);
 void dt_csv_output_close(dt_csv_output *csv);
 
+typedef struct dt_resume_options {
+    const dt_scene *scene;     /* NULL: the run's recorded scene text */
+    uint64_t stop_after_step;  /* 0: the scene's end (tests stop early) */
+    bool quiet;                /* no progress line */
+} dt_resume_options;
+
+/* Continue a killed run (0: the trace's last run) from its last snapshot:
+** the rows after that snapshot (and the final KPIs the run loop measures
+** after it) are deleted, the rest kept, and the run loop
+** (dt_run_world, KPIs included) goes on to the scene's end, appending.
+** *resumed_from gets the snapshot's step. A completed run is refused, and
+** so is a rebuilt state whose hash is not the one recorded at its step. */
+int dt_run_resume(const char *path, int64_t run, const dt_resume_options *options,
+                  uint64_t *resumed_from, dt_error *err);
+
 #endif

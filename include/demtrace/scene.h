@@ -19,33 +19,13 @@
 #include <stdint.h>
 
 #include "demtrace/errors.h"
+#include "demtrace/physics.h"
 
 #define DT_NAME_MAX 64
 #define DT_MAX_MOTION_SEGMENTS 8
 #define DT_MAX_GRAVITY_SEGMENTS 8
 #define DT_MAX_KPIS 32
 #define DT_MAX_CASES 32
-
-typedef enum dt_model_kind {
-    DT_MODEL_HERTZ_MINDLIN = 0,
-    DT_MODEL_EEPA = 1
-} dt_model_kind;
-
-/* How the "same" model is implemented by a given code (docs/models.md,
-** Conventions). */
-typedef enum dt_convention {
-    DT_CONVENTION_EDEM = 0,
-    DT_CONVENTION_PFC = 1,
-    DT_CONVENTION_LIGGGHTS = 2,
-    DT_CONVENTION_COUNT
-} dt_convention;
-
-typedef enum dt_integrator_kind {
-    DT_INTEGRATOR_EXPLICIT_EULER = 0,
-    DT_INTEGRATOR_SYMPLECTIC_EULER = 1,
-    DT_INTEGRATOR_VELOCITY_VERLET = 2,
-    DT_INTEGRATOR_COUNT
-} dt_integrator_kind;
 
 typedef enum dt_wall_kind {
     DT_WALL_PLANE = 0,     /* infinite half-space: solid behind the normal */
@@ -231,19 +211,6 @@ int dt_scene_add_material(dt_scene *scene, const dt_material *material);
 int dt_scene_add_interaction(dt_scene *scene, const dt_interaction *interaction);
 int dt_scene_add_particle(dt_scene *scene, const dt_particle_def *particle);
 int dt_scene_add_wall(dt_scene *scene, const dt_wall_def *wall);
-
-/* beta(e) = -ln e / sqrt(ln^2 e + pi^2); beta(1) = 0. */
-double dt_damping_ratio(double restitution);
-
-/* Rayleigh time step of a sphere: pi R sqrt(rho/G) / (0.1631 nu + 0.8766). */
-double dt_rayleigh_time_step(double radius, double density,
-                             double shear_modulus, double poisson);
-
-/* A solid sphere's mass rho 4/3 pi R^3 (kg) and moment of inertia
-** 0.4 m R^2 (kg m^2): the world's values, which the loader refuses when
-** they or their inverses are not finite. */
-double dt_sphere_mass(double density, double radius);
-double dt_sphere_inertia(double mass, double radius);
 
 const char *dt_convention_name(dt_convention convention);
 const char *dt_integrator_name(dt_integrator_kind integrator);

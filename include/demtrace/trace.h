@@ -1,6 +1,6 @@
 /*
 ** demtrace traces: what a run did, step by step, in one SQLite database
-** (spec: trace.md; schema: docs/trace-schema.md).
+** (docs/trace-schema.md).
 **
 ** Writing: dt_trace_output_open() creates the database and
 ** dt_trace_output_make() turns it into a dt_output for the run loop, which
@@ -32,7 +32,16 @@
 #include "demtrace/world.h"
 
 #define DT_TRACE_SCHEMA_VERSION 1
-#define DT_HASH_GROUPS 5  /* positions, velocities, rotations, walls, contacts */
+/* The field groups of a step's state hash, in the order of the steps
+** table's columns (docs/trace-schema.md, "steps"). */
+typedef enum dt_hash_group {
+    DT_HASH_POSITIONS = 0,
+    DT_HASH_VELOCITIES,
+    DT_HASH_ROTATIONS,
+    DT_HASH_WALLS,
+    DT_HASH_CONTACTS,
+    DT_HASH_GROUPS
+} dt_hash_group;
 
 /* ---- writing ------------------------------------------------------------ */
 
@@ -206,20 +215,6 @@ int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay
 int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *options,
                        dt_replay_report *out, dt_error *err);
 
-typedef struct dt_resume_options {
-    const dt_scene *scene;     /* NULL: the run's recorded scene text */
-    uint64_t stop_after_step;  /* 0: the scene's end (tests stop early) */
-    bool quiet;                /* no progress line */
-} dt_resume_options;
-
-/* Continue a killed run (0: the trace's last run) from its last snapshot:
-** the rows after that snapshot (and the final KPIs the run loop measures
-** after it) are deleted, the rest kept, and the run loop
-** (dt_run_world, KPIs included) goes on to the scene's end, appending.
-** *resumed_from gets the snapshot's step. A completed run is refused, and
-** so is a rebuilt state whose hash is not the one recorded at its step. */
-int dt_trace_resume(const char *path, int64_t run, const dt_resume_options *options,
-                    uint64_t *resumed_from, dt_error *err);
 
 /* ---- verify ------------------------------------------------------------- */
 

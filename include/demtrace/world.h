@@ -53,6 +53,46 @@ const dt_scene *dt_world_scene(const dt_world *world);
 ** records change no value; the hash is the same with or without them. */
 void dt_world_keep_contact_records(dt_world *world, uint64_t stride);
 
+/* ---- reading the state ---------------------------------------------------
+** A read-only view of the state at the world's current step, for outputs,
+** measurements and exports: what they may read without the world's layout.
+** The pointers stay valid until the world steps, is restored or destroyed. */
+
+typedef struct dt_particles_view {
+    int count;
+    const double *px, *py, *pz;     /* position, m */
+    const double *vx, *vy, *vz;     /* velocity, m/s */
+    const double *wx, *wy, *wz;     /* angular velocity, rad/s */
+    const double *fx, *fy, *fz;     /* total force (m g included) of the last force evaluation, N */
+    const double *tx, *ty, *tz;     /* contact torque of the last force evaluation, N m */
+    const double *radius;           /* m */
+    const double *mass;             /* kg */
+    const int32_t *material;        /* index into the scene's materials */
+} dt_particles_view;
+
+dt_particles_view dt_world_particles(const dt_world *world);
+
+/* A wall at the world's current time. */
+typedef struct dt_wall_view {
+    dt_wall_kind kind;
+    double point[3];        /* plane point / rectangle centre, m */
+    double normal[3];
+    double axis_u[3], axis_v[3];   /* a rectangle's unit axes in its plane */
+    double half_u, half_v;  /* a rectangle's half extents, m */
+    double velocity[3];     /* prescribed velocity, m/s */
+} dt_wall_view;
+
+int dt_world_wall_count(const dt_world *world);
+dt_wall_view dt_world_wall(const dt_world *world, int wall);
+
+/* Live contacts of each particle at the last force evaluation into
+** counts[particle count]: a particle pair counts for both, a wall contact
+** for its particle. */
+void dt_world_contact_counts(const dt_world *world, int *counts);
+
+/* The time step, s. */
+double dt_world_time_step(const dt_world *world);
+
 /* Smallest Rayleigh time step over the scene's particles, s. */
 double dt_world_rayleigh_time_step(const dt_world *world);
 

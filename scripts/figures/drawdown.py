@@ -1,5 +1,5 @@
 """Scene D (the draw-down): a side view of the final state, the slice of the
-depth that the angle of repose images (measurements.md), with the binary
+depth that the angle of repose images (docs/measurements.md), with the binary
 grid images, the window of interest, the edge points, the fitted lines and
 the angles written on it.
 

@@ -1,5 +1,5 @@
 """Files the figures write (the report page, a figure's PNG), whole or not at
-all, as demtrace's own files are (src/engine/out_file.c): the bytes go to a
+all, as demtrace's own files are (src/common/out_file.c): the bytes go to a
 temporary file beside the path, renamed over it once complete, and every
 failure removes the temporary and says what is wrong with the path the user
 gave, in the same words as demtrace."""

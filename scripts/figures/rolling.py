@@ -1,6 +1,6 @@
 """Scene C (a sphere on a 10 degree slope): the angular velocity and the
 rolling torque against time, one colour per mu_r, with the rigid-body
-solution dashed (spec: scenes.md, C).
+solution dashed (docs/scenes.md, C).
 
 After the tilt at t_tilt the gravity has a tangential part g_t besides the
 normal g_n. Rolling without slip, while mu_r < g_t / g_n:

@@ -1,4 +1,4 @@
-"""The scaling study (spec: scenes.md, "Scaling"): minutes of computation
+"""The scaling study (docs/scenes.md, "Scaling"): minutes of computation
 per second of simulated time, and the same per 1000 particles, against the
 particle count, on log axes. Reads the study's CSV, columns particles,
 minutes_per_sim_second, minutes_per_sim_second_per_1000 (one row per

@@ -7,7 +7,7 @@
 #include "cli/commands.h"
 #include "demtrace/convert.h"
 #include "demtrace/scene.h"
-#include "engine/out_file.h"
+#include "common/out_file.h"
 #include "scene/text.h"
 
 #include <stdio.h>

@@ -9,7 +9,7 @@
 #include "demtrace/dump.h"
 #include "demtrace/positions.h"
 #include "demtrace/scene.h"
-#include "engine/out_file.h"
+#include "common/out_file.h"
 
 #include <stdio.h>
 #include <stdlib.h>

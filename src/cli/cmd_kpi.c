@@ -16,7 +16,7 @@
 #include "demtrace/positions.h"
 #include "demtrace/scene.h"
 #include "demtrace/trace.h"
-#include "tools/drawdown_kpis.h"
+#include "run/drawdown_kpis.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -10,7 +10,7 @@
 #include "demtrace/trace.h"
 #include "demtrace/scene.h"
 #include "demtrace/world.h"
-#include "tools/progress.h"
+#include "run/progress.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -108,7 +108,7 @@ int dt_cmd_resume(int argc, char **argv)
     if (rc) return rc > 0 ? 0 : dt_cli_report("resume", &err);
     dt_resume_options o = {.quiet = quiet};
     uint64_t from;
-    if (dt_trace_resume(path, run, &o, &from, &err)) return dt_cli_report("resume", &err);
+    if (dt_run_resume(path, run, &o, &from, &err)) return dt_cli_report("resume", &err);
     printf("%s: resumed from the snapshot at step %" PRIu64 " and completed\n", path, from);
     return 0;
 }

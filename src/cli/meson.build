@@ -1,3 +1,4 @@
+# The demtrace command: one file per subcommand, argument parsing, summaries.
 demtrace_exe = executable('demtrace',
   files('main.c', 'args.c', 'cmd_run.c', 'cmd_trace.c', 'cmd_kpi.c', 'summary.c', 'cmd_positions.c', 'cmd_audit.c',
     'cmd_bisect.c', 'cmd_diff.c', 'cmd_export.c', 'cmd_report.c',

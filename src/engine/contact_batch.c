@@ -1,11 +1,11 @@
 /*
 ** The vector loops over a contact batch (contact_batch.h), each compiled
-** for three instruction sets (engine/vector_clones.h). The loops hold no
+** for three instruction sets (common/vector_clones.h). The loops hold no
 ** branches on lane data (the law is written with selects), which is what
 ** lets the compiler vectorise them.
 */
 #include "engine/contact_batch.h"
-#include "engine/vector_clones.h"
+#include "common/vector_clones.h"
 
 #include <math.h>
 

@@ -52,7 +52,7 @@
 #include "engine/atomic_add.h"
 #include "engine/contact_batch.h"
 #include "engine/contact_record.h"
-#include "engine/pool.h"
+#include "common/pool.h"
 #include "engine/world_impl.h"
 #include "models/contact_law.h"
 
@@ -342,7 +342,11 @@ __attribute__((always_inline)) static inline void collect_wall_room(dt_world *wo
 }
 
 /* Deterministic phase A: worker w's outgoing pairs into their slots, and
-** their indices, in list order, into its outgoing list. */
+** their indices into its outgoing list: rows in increasing order, each
+** row's outgoing pairs from its end backwards (they are the row's last
+** pairs, j >= end). The order within a row changes no sum: a row has at
+** most one pair with a given j, and phase B adds the pairs ending at j by
+** increasing i. */
 __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
                                                                  dt_force_work *work, const bool rolling,
                                                                  force_output *out)

@@ -1,9 +1,6 @@
+# The world and its step pipeline (step.c): walls, neighbour search, contact
+# lists, the force kernels, validity checks, the read-only view.
 demtrace_sources += files(
-  'bytes.c',
-  'errors.c',
-  'out_file.c',
-  'pool.c',
-  'particles.c',
   'walls.c',
   'contact_list.c',
   'neighbour.c',
@@ -12,4 +9,5 @@ demtrace_sources += files(
   'step.c',
   'validity.c',
   'world.c',
+  'world_view.c',
 )

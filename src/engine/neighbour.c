@@ -14,7 +14,7 @@
 **      every pair that was touching from the old list (a merge per i).
 ** The result does not depend on the number of workers.
 */
-#include "engine/pool.h"
+#include "common/pool.h"
 #include "engine/world_impl.h"
 
 #include <limits.h>

@@ -1,5 +1,6 @@
 /*
-** The step pipeline (see world_impl.h):
+** The step pipeline, the one description of it (docs/engine.md explains
+** the canonical order and the work split):
 **
 **   before  (parallel over particles)  integrator's first stage; in the
 **                                      non-deterministic mode the force
@@ -10,7 +11,7 @@
 **   after   (parallel over particles)  integrator's second stage,
 **                                      non-finite check
 */
-#include "engine/pool.h"
+#include "common/pool.h"
 #include "engine/step.h"
 #include "integrators/integrator.h"
 

@@ -7,7 +7,7 @@
 ** A plane is one-sided: the solid is behind the normal, so a sphere that
 ** went deeper than its radius is still pushed back out rather than lost.
 */
-#include "engine/state.h"
+#include "state/state.h"
 #include "engine/world_impl.h"
 
 #include <math.h>

@@ -3,7 +3,7 @@
 ** time-step check, threads, the first neighbour lists.
 */
 #include "engine/contact_batch.h"
-#include "engine/pool.h"
+#include "common/pool.h"
 #include "engine/step.h"
 #include "engine/world_impl.h"
 #include "models/conventions.h"

@@ -1,15 +1,11 @@
 /*
-** The world's layout, shared by the engine's stages, the trace (which
-** serialises it) and the measurements (which read it). Only src/ includes
-** this; the public API is include/demtrace/world.h.
+** The world's layout, shared by the engine's stages and by the layers that
+** must see contacts and history: the trace (which serialises and hashes
+** it), re-execution and comparison (compare/), the run loop's probes and
+** validity stops. Outputs, measurements and exports read the state through
+** the public view instead (include/demtrace/world.h, "reading the state").
 **
-** The step pipeline (step.c) is:
-**   1. walls to the new time (pure function of time)
-**   2. neighbour lists rebuilt when something moved more than skin/2
-**   3. contact forces, one slot per pair, and each particle's total in the
-**      canonical order (forces.c, each worker owning a range of rows)
-**   4. integrate (integrators/)
-** with the integrator choosing where 3 sits (integrators/integrator.h).
+** The step pipeline is described once, where it runs: engine/step.c.
 */
 #ifndef DT_ENGINE_WORLD_IMPL_H
 #define DT_ENGINE_WORLD_IMPL_H
@@ -19,9 +15,9 @@
 #include <stdint.h>
 
 #include "demtrace/world.h"
-#include "engine/bytes.h"
+#include "common/bytes.h"
 #include "engine/contacts.h"
-#include "engine/state.h"
+#include "state/state.h"
 #include "models/pair_params.h"
 
 struct dt_pool;

@@ -1,9 +1,9 @@
 /* The integrator table, indexed by dt_integrator_kind, and the kick and
 ** drift every integrator is made of, as vector loops over the particle
-** arrays (engine/vector_clones.h). */
+** arrays (common/vector_clones.h). */
 #include "integrators/integrator.h"
 
-#include "engine/vector_clones.h"
+#include "common/vector_clones.h"
 
 #include <stddef.h>
 

@@ -20,8 +20,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "demtrace/scene.h"
-#include "engine/state.h"
+#include "demtrace/physics.h"
+#include "state/state.h"
 
 /* A stage sees the particles only: it advances particles [begin, end) over
 ** one time step dt (s). */

@@ -1,5 +1,5 @@
 /*
-** Bulk density, voidage and kinetic energy density per bin (measurements.md,
+** Bulk density, voidage and kinetic energy density per bin (docs/measurements.md,
 ** "Voidage and kinetic energy density").
 **
 ** Bulk density counts the part of each sphere inside each bin (partial-volume

@@ -1,5 +1,5 @@
 /*
-** The draw-down KPI set (drawdown.md, measurements.md): mass in the lower
+** The draw-down KPI set (docs/measurements.md): mass in the lower
 ** compartment, bulk density / voidage / kinetic energy density in the bulk
 ** region of the upper compartment, and the top and bottom angles of repose,
 ** with the regions of the spec at scale S.

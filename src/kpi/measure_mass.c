@@ -1,5 +1,5 @@
 /*
-** Mass in a compartment (measurements.md): the sum of the masses of the
+** Mass in a compartment (docs/measurements.md): the sum of the masses of the
 ** particles whose centres lie below the floor. A particle straddling the
 ** floor counts whole on the side of its centre.
 */

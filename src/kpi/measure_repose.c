@@ -1,5 +1,5 @@
 /*
-** Angle of repose by the grid-image method (measurements.md), steps 3 to 6:
+** Angle of repose by the grid-image method (docs/measurements.md), steps 3 to 6:
 ** the heap's extent, the window of interest, the edge points, the line fit
 ** and the angle, for the left and right sides by the same code (the right
 ** side is measured in its mirror image, see measure_repose_image.c).

@@ -1,6 +1,6 @@
 /*
 ** The angle of repose's binary image and the heap's isolation (steps 1 and 2
-** of the grid-image method, measurements.md).
+** of the grid-image method, docs/measurements.md).
 **
 ** Occupancy is by intersection: a bin is occupied when any sphere's volume
 ** intersects it, not only when a centre lies in it. With bins (5 mm) about a

@@ -23,7 +23,7 @@
 
 /* The tangential stiffness k_t = s 8 G* sqrt(R* delta) of a pair, from
 ** root = sqrt(R* delta); s is EEPA's k_sf, else 1. Shared with the
-** tangential spring probe (kpi/probes.c), which turns a liggghts
+** tangential spring probe (run/probe_sampling.c), which turns a liggghts
 ** displacement history into its force. */
 static inline double dt_tangential_stiffness(const dt_pair_params *pp, double root, bool is_eepa)
 {

@@ -13,7 +13,7 @@
 #ifndef DT_MODELS_CONVENTIONS_H
 #define DT_MODELS_CONVENTIONS_H
 
-#include "demtrace/scene.h"
+#include "demtrace/physics.h"
 #include "models/convention_rules.h"
 
 /* sqrt(5/6) rounded to double. */

@@ -5,7 +5,7 @@
 */
 #include <math.h>
 
-#include "demtrace/scene.h"
+#include "demtrace/physics.h"
 
 double dt_damping_ratio(double restitution)
 {

@@ -10,7 +10,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "demtrace/scene.h"
+#include "demtrace/physics.h"
 
 typedef struct dt_pair_params {
     bool defined;

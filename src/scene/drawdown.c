@@ -1,5 +1,5 @@
 /*
-** The draw-down test geometry (spec: drawdown.md): the "drawdown" section of
+** The draw-down test geometry (docs/scenes.md, "The draw-down"): the "drawdown" section of
 ** a scene and its expansion into walls.
 **
 ** Coordinates: x across the width (0 .. W), y through the depth (0 .. D),
@@ -87,7 +87,7 @@ int dt_load_drawdown(dt_load *l)
     const json_t *section, *material_name;
     if (dt_jmember(c, l->root, "", "drawdown", DT_OPTIONAL, "", &section, path) <= 0)
         return 0;
-    /* The reference geometry of drawdown.md. */
+    /* The reference geometry (docs/scenes.md, "The draw-down"). */
     *d = (dt_drawdown_def){.present = true, .scale = 1, .width = 0.5, .depth = 0.2,
                            .height = 1.0, .floor_z = 0.5, .opening = 0.1,
                            .t_open = 2.0, .open_duration = 0.5};

@@ -1,3 +1,5 @@
+# Scenes: JSON loading with line:column errors, overrides, cases, generators,
+# the draw-down geometry, position files (docs/scene-format.md).
 demtrace_sources += files(
   'drawdown.c',
   'generate.c',

@@ -58,8 +58,8 @@ int dt_load_drawdown(dt_load *l);        /* drawdown.c */
 int dt_load_particles(dt_load *l);       /* scene_particles.c */
 int dt_make_particles(dt_load *l);
 
-/* Append the draw-down walls described by scene->drawdown (spec:
-** drawdown.md); `material` is the walls' material index or -1. */
+/* Append the draw-down walls described by scene->drawdown (docs/scenes.md,
+** "The draw-down"); `material` is the walls' material index or -1. */
 int dt_drawdown_expand(dt_scene *scene, int material, dt_error *err);
 
 #endif

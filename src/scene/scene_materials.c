@@ -189,8 +189,8 @@ static int read_eepa(dt_load *l, const json_t *interaction, const char *path,
 }
 
 /* The clamp holds the total Hertz-Mindlin normal force at >= 0 where the
-** damping would turn it attractive at the end of a contact (spec:
-** models.md, Conventions). EEPA's attraction is its law, not an artefact of
+** damping would turn it attractive at the end of a contact (docs/models.md,
+** "Hertz–Mindlin"). EEPA's attraction is its law, not an artefact of
 ** the damping, so an EEPA interaction refuses the clamp. */
 static int read_clamp(dt_load *l, const json_t *interaction, const char *path,
                       dt_interaction *in)

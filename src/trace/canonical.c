@@ -12,7 +12,7 @@
 */
 #include "trace/canonical.h"
 
-#include "engine/pool.h"
+#include "common/pool.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -24,14 +24,6 @@
 ** twice the speed of the SSE2 default on the per-step state hash). */
 #include <xxh_x86dispatch.h>
 #endif
-
-const char *dt_field_group_name(dt_field_group group)
-{
-    static const char *const names[DT_GROUP_COUNT] = {
-        "positions", "velocities", "rotations", "walls", "contacts",
-    };
-    return (unsigned)group < DT_GROUP_COUNT ? names[group] : "unknown";
-}
 
 size_t dt_contact_record_size(const dt_world *world)
 {
@@ -137,11 +129,11 @@ static uint64_t hash_walls(const dt_world *world)
 
 typedef struct group_task {
     const dt_world *world;
-    uint64_t group[DT_GROUP_COUNT];
+    uint64_t group[DT_HASH_GROUPS];
     long live;
 } group_task;
 
-static uint64_t hash_group(const dt_world *world, dt_field_group g, long *live)
+static uint64_t hash_group(const dt_world *world, dt_hash_group g, long *live)
 {
     const dt_particles *p = &world->particles;
     size_t n = (size_t)p->count;
@@ -149,29 +141,29 @@ static uint64_t hash_group(const dt_world *world, dt_field_group g, long *live)
     const double *velocities[3] = {p->vx, p->vy, p->vz};
     const double *rotations[3] = {p->wx, p->wy, p->wz};
     switch (g) {
-    case DT_GROUP_POSITIONS: return hash_arrays(positions, 3, n);
-    case DT_GROUP_VELOCITIES: return hash_arrays(velocities, 3, n);
-    case DT_GROUP_ROTATIONS: return hash_arrays(rotations, 3, n);
-    case DT_GROUP_WALLS: return hash_walls(world);
-    case DT_GROUP_CONTACTS: return hash_contacts(world, live);
+    case DT_HASH_POSITIONS: return hash_arrays(positions, 3, n);
+    case DT_HASH_VELOCITIES: return hash_arrays(velocities, 3, n);
+    case DT_HASH_ROTATIONS: return hash_arrays(rotations, 3, n);
+    case DT_HASH_WALLS: return hash_walls(world);
+    case DT_HASH_CONTACTS: return hash_contacts(world, live);
     default: return 0;
     }
 }
 
 /* The contacts, the largest group, on worker 0; the others spread over
 ** the remaining workers (all on worker 0 when it is alone). */
-static int group_worker(dt_field_group g, int workers)
+static int group_worker(dt_hash_group g, int workers)
 {
-    if (workers == 1 || g == DT_GROUP_CONTACTS) return 0;
+    if (workers == 1 || g == DT_HASH_CONTACTS) return 0;
     return 1 + (int)g % (workers - 1);
 }
 
 static void hash_groups(void *context, int worker, int workers)
 {
     group_task *task = context;
-    for (int g = 0; g < DT_GROUP_COUNT; g++)
-        if (group_worker((dt_field_group)g, workers) == worker)
-            task->group[g] = hash_group(task->world, (dt_field_group)g, &task->live);
+    for (int g = 0; g < DT_HASH_GROUPS; g++)
+        if (group_worker((dt_hash_group)g, workers) == worker)
+            task->group[g] = hash_group(task->world, (dt_hash_group)g, &task->live);
 }
 
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)

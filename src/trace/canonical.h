@@ -1,6 +1,5 @@
 /*
-** Canonical state bytes and the per-step state hash (spec: trace.md, "What a
-** step's hash covers").
+** Canonical state bytes and the per-step state hash (docs/trace-schema.md, "steps").
 **
 ** The canonical bytes of a state are five field groups, each a fixed layout
 ** of little-endian values in particle-id order:
@@ -30,28 +29,18 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "engine/bytes.h"
+#include "common/bytes.h"
+#include "demtrace/trace.h"
 #include "engine/contact_record.h"
 #include "engine/world_impl.h"
 
 #define DT_CANONICAL_VERSION 1u
 
-typedef enum dt_field_group {
-    DT_GROUP_POSITIONS = 0,
-    DT_GROUP_VELOCITIES,
-    DT_GROUP_ROTATIONS,
-    DT_GROUP_WALLS,
-    DT_GROUP_CONTACTS,
-    DT_GROUP_COUNT
-} dt_field_group;
-
 typedef struct dt_state_hash {
     uint64_t step;
     uint64_t state;                   /* the step hash */
-    uint64_t group[DT_GROUP_COUNT];
+    uint64_t group[DT_HASH_GROUPS];   /* dt_hash_group order */
 } dt_state_hash;
-
-const char *dt_field_group_name(dt_field_group group);
 
 /* Bytes of one live-contact record of this world. */
 size_t dt_contact_record_size(const dt_world *world);

@@ -1,6 +1,6 @@
 /*
-** What a trace records about the machine and the build a run ran on (spec:
-** trace.md, "The build is part of the identity"), and the UTC clock.
+** What a trace records about the machine and the build a run ran on (docs/trace-schema.md,
+** "runs"), and the UTC clock.
 */
 #ifndef DT_TRACE_IDENTITY_H
 #define DT_TRACE_IDENTITY_H

@@ -1,7 +1,8 @@
 /*
 ** Snapshots: the full restartable state of a world as bytes, compressed
-** with zstd (spec: trace.md, "zstd-compressed snapshots of the full state
-** (including contact history) ..., enough to restart bit-exactly").
+** with zstd (docs/trace-schema.md,
+** "snapshots": the full state, contact history included, enough to
+** restart bit-exactly).
 **
 ** The uncompressed bytes, all little-endian, are
 **   header (96 bytes)

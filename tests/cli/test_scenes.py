@@ -1,5 +1,5 @@
 """The shipped scene files A, B and C, run through the command line, give
-the analytical and expected results of the spec (scenes.md)."""
+the analytical and expected results of docs/scenes.md."""
 import math
 import os
 import sys
@@ -46,7 +46,7 @@ def damping_ratio(e):
     return -math.log(e) / math.sqrt(math.pi ** 2 + math.log(e) ** 2)
 
 
-# Within 1 % of e (scenes.md), and 1.05 % at e = 0.01: the reference
+# Within 1 % of e (docs/scenes.md), and 1.05 % at e = 0.01: the reference
 # integration of the continuous law gives e itself, and velocity Verlet at
 # dt = 5e-5 s falls 1.001 % short at e = 0.01 (a first-order error that
 # halves with dt; test_collision.c measures both).

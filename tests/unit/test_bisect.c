@@ -127,11 +127,11 @@ static void names_the_perturbed_step_particle_and_field(void)
     CHECK(record_b(base, sizeof base, "base.db", 1, NULL) == 0);
     CHECK(record_b(strided, sizeof strided, "base-strided.db", 10, NULL) == 0);
     struct { const char *spec; uint64_t step; int particle; const char *field; int group; uint32_t stride; const char *what; } cases[] = {
-        {"600:1:vx", 600, 1, "vx", DT_GROUP_VELOCITIES, 1, "at a snapshot step"},
-        {"617:0:y", 617, 0, "y", DT_GROUP_POSITIONS, 1, "between snapshots"},
-        {"1199:1:vy", 1199, 1, "vy", DT_GROUP_VELOCITIES, 1, "far from snapshots"},
-        {"617:0:vx", 617, 0, "vx", DT_GROUP_VELOCITIES, 10, "hash stride 10"},
-        {"1193:1:wz", 1193, 1, "wz", DT_GROUP_ROTATIONS, 10, "hash stride 10, far, rotations"},
+        {"600:1:vx", 600, 1, "vx", DT_HASH_VELOCITIES, 1, "at a snapshot step"},
+        {"617:0:y", 617, 0, "y", DT_HASH_POSITIONS, 1, "between snapshots"},
+        {"1199:1:vy", 1199, 1, "vy", DT_HASH_VELOCITIES, 1, "far from snapshots"},
+        {"617:0:vx", 617, 0, "vx", DT_HASH_VELOCITIES, 10, "hash stride 10"},
+        {"1193:1:wz", 1193, 1, "wz", DT_HASH_ROTATIONS, 10, "hash stride 10, far, rotations"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         CHECK(record_b(path, sizeof path, "perturbed.db", cases[k].stride, cases[k].spec) == 0);

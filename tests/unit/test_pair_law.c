@@ -326,8 +326,8 @@ static void history_is_carried_by_convention(void)
     }
 }
 
-/* EEPA's Coulomb and rolling limits stand on F_n^EEPA - F_min (spec:
-** models.md, EEPA), not on F_n^EEPA: with an adhesive card (F_0 -0.5 N,
+/* EEPA's Coulomb and rolling limits stand on F_n^EEPA - F_min (docs/models.md,
+** EEPA), not on F_n^EEPA: with an adhesive card (F_0 -0.5 N,
 ** gamma* 5 J/m^2, so F_min well below zero) a sliding contact's spring and
 ** a capped rolling moment sit exactly on mu (F_n^EEPA - F_min) and
 ** mu_r R* (F_n^EEPA - F_min). Sticking, its spring is Hertz-Mindlin's with

@@ -4,7 +4,7 @@
 ** The refusal is real: the child process caps its address space below the
 ** stacks that DT_MAX_THREADS threads need.
 */
-#include "engine/pool.h"
+#include "common/pool.h"
 #include "fixtures.h"
 #include "harness.h"
 

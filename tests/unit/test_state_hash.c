@@ -14,14 +14,14 @@
 typedef struct perturbation {
     const char *what;
     double *field;
-    dt_field_group group;
+    dt_hash_group group;
 } perturbation;
 
 /* The groups whose hash differs between a and b, as a bit mask. */
 static unsigned moved_groups(const dt_state_hash *a, const dt_state_hash *b)
 {
     unsigned mask = 0;
-    for (int g = 0; g < DT_GROUP_COUNT; g++)
+    for (int g = 0; g < DT_HASH_GROUPS; g++)
         if (a->group[g] != b->group[g]) mask |= 1u << g;
     return mask;
 }
@@ -46,14 +46,14 @@ static void one_bit_moves_exactly_its_group(void)
     CHECK_MSG(pair >= 0 && wall >= 0, "the bed has %d pair and %d wall contacts", w->pp.count, w->pw.count);
     int p = w->particles.count / 2;
     const perturbation cases[] = {
-        {"position y of a particle", &w->particles.py[p], DT_GROUP_POSITIONS},
-        {"velocity z of a particle", &w->particles.vz[p], DT_GROUP_VELOCITIES},
-        {"angular velocity x of a particle", &w->particles.wx[p], DT_GROUP_ROTATIONS},
-        {"a wall's point", &w->walls[0].point[2], DT_GROUP_WALLS},
-        {"a wall's velocity", &w->walls[1].velocity[0], DT_GROUP_WALLS},
-        {"a pair contact's spring", &w->pp.spring[3 * pair + 1], DT_GROUP_CONTACTS},
-        {"a pair contact's rolling moment", &w->pp.rolling[3 * pair + 2], DT_GROUP_CONTACTS},
-        {"a wall contact's spring", &w->pw.spring[3 * wall], DT_GROUP_CONTACTS},
+        {"position y of a particle", &w->particles.py[p], DT_HASH_POSITIONS},
+        {"velocity z of a particle", &w->particles.vz[p], DT_HASH_VELOCITIES},
+        {"angular velocity x of a particle", &w->particles.wx[p], DT_HASH_ROTATIONS},
+        {"a wall's point", &w->walls[0].point[2], DT_HASH_WALLS},
+        {"a wall's velocity", &w->walls[1].velocity[0], DT_HASH_WALLS},
+        {"a pair contact's spring", &w->pp.spring[3 * pair + 1], DT_HASH_CONTACTS},
+        {"a pair contact's rolling moment", &w->pp.rolling[3 * pair + 2], DT_HASH_CONTACTS},
+        {"a wall contact's spring", &w->pw.spring[3 * wall], DT_HASH_CONTACTS},
     };
     dt_state_hash before, after;
     CHECK(dt_state_hash_compute(w, &before) == 0);
@@ -65,7 +65,7 @@ static void one_bit_moves_exactly_its_group(void)
         unsigned moved = moved_groups(&before, &after);
         CHECK_MSG(moved == 1u << cases[k].group && after.state != before.state,
                   "%s: one ULP moved groups 0x%x (expected only %s) and the state hash %s", cases[k].what,
-                  moved, dt_field_group_name(cases[k].group), after.state != before.state ? "moved" : "did not");
+                  moved, dt_hash_group_name(cases[k].group), after.state != before.state ? "moved" : "did not");
     }
     /* the step: the header, not a group */
     w->step++;

@@ -130,7 +130,7 @@ static void killed_runs_resume_to_the_same_hashes(void)
         }
         if (snapshots == 0) {
             uint64_t from;
-            CHECK(dt_trace_resume(path, 0, NULL, &from, &err) < 0);
+            CHECK(dt_run_resume(path, 0, NULL, &from, &err) < 0);
             dt_test_report("attempt %d: killed at %.1f ms with %d runs and no snapshot: %s",
                            attempt, ms, runs, err.message);
             without_snapshot++;
@@ -138,7 +138,7 @@ static void killed_runs_resume_to_the_same_hashes(void)
         }
         dt_resume_options ro = {.scene = &bed, .quiet = true};
         uint64_t from;
-        CHECK_MSG(dt_trace_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
+        CHECK_MSG(dt_run_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
         t = dt_trace_open(path, &err);
         CHECK(t);
         dt_step_hash *got;
@@ -264,7 +264,7 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
         CHECK(record_and_kill_at(path, &scene, &o, kill_steps[k]));
         uint64_t from;
         dt_resume_options ro = {.quiet = true};
-        CHECK_MSG(dt_trace_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
+        CHECK_MSG(dt_run_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
         CHECK_MSG(rows_differing(whole, path, "kpi_series", "run, step, time, name, value") == 0,
                   "killed at step %llu, resumed from %llu: the KPI series differ",
                   (unsigned long long)kill_steps[k], (unsigned long long)from);

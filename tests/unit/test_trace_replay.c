@@ -278,13 +278,13 @@ static void resumes_a_stopped_run(void)
     CHECK(record(whole, &scene, &o, 0, &err) == 0);
     CHECK(record(part, &scene, &o, 333, &err) == 0);
     uint64_t from;
-    CHECK(dt_trace_resume(part, 0, NULL, &from, &err) < 0);
+    CHECK(dt_run_resume(part, 0, NULL, &from, &err) < 0);
     char expected[1200];
     snprintf(expected, sizeof expected, "%s: run 1 is completed (last step 333); nothing to resume", part);
     CHECK_STR(err.message, expected);
     mark_running(part);
     dt_resume_options ro = {.scene = &scene, .quiet = true};
-    CHECK_MSG(dt_trace_resume(part, 0, &ro, &from, &err) == 0, "%s", err.message);
+    CHECK_MSG(dt_run_resume(part, 0, &ro, &from, &err) == 0, "%s", err.message);
     CHECK(from == 333);  /* the final step of the stopped run had its snapshot */
     size_t hashes, samples;
     CHECK(same_run(whole, part, &hashes, &samples) == 0);
@@ -305,7 +305,7 @@ static void resumes_a_stopped_run(void)
     sqlite3_exec(db, "DELETE FROM snapshots WHERE step > 300", NULL, NULL, NULL);
     sqlite3_close(db);
     mark_running(part);
-    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) == 0 && from == 300);
+    CHECK(dt_run_resume(part, 0, &ro, &from, &err) == 0 && from == 300);
     CHECK(same_run(whole, part, &hashes, &samples) == 0);
     dt_test_report("resumed from steps 333 and 300: %zu hashes and %zu KPI samples equal to the "
                    "uninterrupted run", hashes, samples);
@@ -316,7 +316,7 @@ static void resumes_a_stopped_run(void)
     sqlite3_exec(db, "DELETE FROM snapshots WHERE step > 0", NULL, NULL, NULL);
     sqlite3_close(db);
     mark_running(part);
-    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) == 0 && from == 0);
+    CHECK(dt_run_resume(part, 0, &ro, &from, &err) == 0 && from == 0);
     CHECK(same_run(whole, part, &hashes, &samples) == 0);
     dt_scene_free(&scene);
 }
@@ -364,7 +364,7 @@ static void refuses_to_resume_a_state_that_is_not_the_runs(void)
     uint64_t digest = file_digest(part, &size_before);
     dt_resume_options ro = {.scene = &scene, .quiet = true};
     uint64_t from;
-    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) < 0 && err.code == DT_ERR_TRACE);
+    CHECK(dt_run_resume(part, 0, &ro, &from, &err) < 0 && err.code == DT_ERR_TRACE);
     char expected[1600];
     snprintf(expected, sizeof expected, "%s: run 1: the state restored from the snapshot at step 333 "
              "hashes to %016llx, the trace recorded %016llx at that step: the snapshot or the scene is "
@@ -380,7 +380,7 @@ static void refuses_to_resume_a_state_that_is_not_the_runs(void)
     sqlite3_close(db);
     mark_running(part);
     ro.scene = &moved;
-    CHECK(dt_trace_resume(part, 0, &ro, &from, &err) < 0);
+    CHECK(dt_run_resume(part, 0, &ro, &from, &err) < 0);
     dt_state_hash built;
     CHECK(plain_hashes(&moved, 0, &built) == 0);
     snprintf(expected, sizeof expected, "%s: run 1: the state built from the scene at step 0 hashes to "

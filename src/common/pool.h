@@ -1,0 +1,36 @@
+/*
+** A fixed pool of worker threads that run one task at a time on all
+** workers, then wait at a barrier: fork-join, static partitioning.
+**
+** The task gets its worker index w in [0, n) and n and decides which items
+** it owns: dt_pool_range gives a split that is a pure function of (item
+** count, n); a task may also split by measured time (the force phase,
+** engine/forces.c) where no split can change a bit. Worker 0 is the calling
+** thread. A pool of 1 runs tasks inline with no threads at all.
+*/
+#ifndef DT_COMMON_POOL_H
+#define DT_COMMON_POOL_H
+
+typedef void (*dt_pool_task)(void *context, int worker, int workers);
+
+typedef struct dt_pool dt_pool;
+
+/* NULL when out of memory or when the system refuses a thread (no thread
+** is left running). */
+dt_pool *dt_pool_create(int workers);
+void dt_pool_destroy(dt_pool *pool);
+int dt_pool_size(const dt_pool *pool);
+
+/* Run task on every worker and return when all have finished. */
+void dt_pool_run(dt_pool *pool, dt_pool_task task, void *context);
+
+/* The contiguous share [*begin, *end) of `count` items owned by `worker`. */
+static inline void dt_pool_range(int count, int worker, int workers,
+                                 int *begin, int *end)
+{
+    long long c = count;
+    *begin = (int)(c * worker / workers);
+    *end = (int)(c * (worker + 1) / workers);
+}
+
+#endif
