@@ -33,6 +33,8 @@ if get_option('fuzz')
   add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
 endif
 
+subdir('include/demtrace')
+
 # Each source folder appends its files here; the library is one archive.
 demtrace_sources = []
 # in the layers' order (docs/architecture.md): each includes only those above it here
@@ -57,6 +59,13 @@ config.set_quoted('DT_COMPILER', cc.get_id() + ' ' + cc.version())
 config.set_quoted('DT_BUILD_TYPE', get_option('buildtype'))
 config.set_quoted('DT_BUILD_FLAGS', build_flags)
 configure_file(output : 'dt_build_config.h', configuration : config)
+# The source revision, read from git at every build: a trace records it,
+# so that "the golden's own build" names one tree (docs/determinism.md).
+git = find_program('git', required : false)
+revision_command = git.found() ? [git, '-C', meson.project_source_root(), 'describe', '--always', '--dirty',
+                                  '--abbrev=12'] : ['false']
+demtrace_sources += vcs_tag(command : revision_command, input : 'src/common/dt_revision.h.in',
+                            output : 'dt_revision.h', fallback : 'unknown')
 
 libdemtrace = static_library('demtrace', demtrace_sources,
   include_directories : inc, dependencies : deps)

@@ -34,7 +34,7 @@ PUBLIC = {
     "perturb.h": "compare", "bisect.h": "compare", "diff.h": "compare",
     "audit.h": "studies", "tradeoff.h": "studies",
     "convert.h": "peers", "deck.h": "peers", "dump.h": "peers",
-    "vtk.h": "export", "toolkit.h": "cli", "demtrace.h": "cli",
+    "vtk.h": "export", "toolkit.h": "cli",
 }
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)

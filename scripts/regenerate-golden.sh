@@ -58,6 +58,26 @@ db.close()
 EOF
 }
 
+# Per-KPI relative tolerances of a chaotic golden, derived from the spread
+# of its KPIs over starting beds one ULP apart (golden/spread-NAME.json,
+# measured by scripts/golden_spread.py, which a change of the physics
+# re-runs): SPREAD_SIGMAS standard deviations of that spread, and at least
+# 1.5 times the largest distance of a perturbed run from the golden, over
+# the golden's |value|. A KPI that is 0 in the golden is left to kpi_abs_tol.
+SPREAD_SIGMAS=6
+spread_tolerances() {
+    "$python" - "$1" "$SPREAD_SIGMAS" <<'EOF'
+import json, sys
+spread = json.load(open(sys.argv[1]))
+sigmas = float(sys.argv[2])
+for name, k in sorted(spread["kpis"].items()):
+    if k["golden"] == 0:
+        continue
+    reach = max(abs(v - k["golden"]) for v in k["values"])
+    print(f"{name}={max(sigmas * k['sd'], 1.5 * reach) / abs(k['golden']):.3g}")
+EOF
+}
+
 # Tolerances for a run made by another build (another compiler, flags or
 # CPU), chosen from what an FMA build (-Dc_args="-ffp-contract=fast -mfma")
 # shows against these goldens, with a wide margin: scenes A-C move by
@@ -79,7 +99,7 @@ golden C-rolling-slope-mu_r0.1 "scene C, mu_r 0.1: drop, settle, tilt at 0.3 s, 
     scenes/C-rolling-slope.json --case mu_r0.1 --set duration=0.32 --set output.kpi_every=50 \
     --hash-stride 1 --snapshot-every 5000
 golden D-drawdown-reduced "the whole reduced draw-down (1.6 s): generation, settling, the slides opening, the flow and the heaps, with every final KPI (tests/cli/test_drawdown.py reads them here instead of running the scene again); the flow is chaotic, so another build is judged on its bulk KPIs, and the field bounds only say the particles stayed in the box" \
-    0.1 1e-9 0.5 5.0 kinetic_energy_density.before_opening=5 max_overlap_ratio=1 -- \
+    0.1 1e-9 0.5 5.0 max_overlap_ratio=1 $(spread_tolerances golden/spread-D-drawdown-reduced.json) -- \
     scenes/D-drawdown-reduced.json --hash-stride 10 --snapshot-every 20000
 
 "$python" - "$demtrace" <<'EOF'
@@ -116,9 +136,12 @@ Small traces of the particle-level scenes and a reduced draw-down, made by the
 reference build. `tests/cli/test_golden.py` re-runs each with exactly its
 recorded command (`runs.command_line`, trace path aside) and `demtrace diff`s
 it against the golden: on the reference toolchain the run must be
-bit-identical; a run made by another build (compiler, flags, version or CPU,
-compared from the runs rows) is judged by the tolerances the golden states in
-its `golden` table (docs/trace-schema.md, "golden"), and diff says so.
+bit-identical, whatever its source revision (the bits are promised across
+revisions: a commit that moves them regenerates the goldens); a run made
+with another toolchain (compiler, build type, flags or CPU, compared from
+the runs rows) is judged by the tolerances the golden states in its
+`golden` table (docs/trace-schema.md, "golden"), and diff says which part
+of the build differs.
 
 Made with: {toolchain}
 (`demtrace info golden/NAME.db` shows the same build fields).

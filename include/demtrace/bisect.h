@@ -118,7 +118,7 @@ typedef struct dt_run_summary {
 
 typedef struct dt_bisect_result {
     dt_run_summary a, b;
-    bool same_build;                  /* version, compiler, type, flags and CPU agree */
+    unsigned build_differences;       /* DT_DIFFERS_* bits (include/demtrace/trace.h); 0: the same build */
     char scene_note[512];             /* "" when the scene texts agree, else where they part */
     /* recorded hashes */
     uint64_t common_steps;            /* steps both runs recorded a hash for */
@@ -165,7 +165,7 @@ typedef struct dt_growth_row {
 
 typedef struct dt_tolerance_result {
     dt_run_summary a, b;
-    bool same_build;
+    unsigned build_differences;
     char scene_note[512];
     double tolerance;
     dt_norm_kind norm;

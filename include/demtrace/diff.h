@@ -65,8 +65,8 @@ typedef struct dt_diff_options {
 typedef struct dt_diff_result {
     dt_bisect_result bits;       /* A = the run, B = the golden */
     bool identical;              /* the hashes equal at every step both recorded */
-    bool same_build;
-    bool judged_by_bits;         /* same build: the verdict is the bits' */
+    unsigned build_differences;  /* DT_DIFFERS_* bits between the run's build and the golden's */
+    bool judged_by_bits;         /* the bits are promised across those differences (dt_bits_promised) */
     dt_golden_tolerances tol;
     int kpi_count;
     dt_kpi_diff kpis[DT_DIFF_KPIS];

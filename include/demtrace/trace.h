@@ -32,6 +32,24 @@
 #include "demtrace/world.h"
 
 #define DT_TRACE_SCHEMA_VERSION 1
+/* The parts of a build identity (the runs row's build_version, which
+** carries the source revision, build_compiler, build_type, build_flags and
+** cpu_model) in which two runs can differ. */
+enum {
+    DT_DIFFERS_SOURCE = 1u << 0,    /* version or source revision */
+    DT_DIFFERS_COMPILER = 1u << 1,
+    DT_DIFFERS_BUILD_TYPE = 1u << 2,
+    DT_DIFFERS_FLAGS = 1u << 3,
+    DT_DIFFERS_CPU = 1u << 4,
+};
+
+/* The differences across which a state's bits are promised to hold
+** (docs/determinism.md, "What the bits hold across"): a commit that moves
+** them re-records the golden traces in the same commit, so any revision
+** built alike must give the goldens' bits. Compiler, flags, build type and
+** CPU are not promised yet. */
+#define DT_BITS_HOLD_ACROSS DT_DIFFERS_SOURCE
+
 /* The field groups of a step's state hash, in the order of the steps
 ** table's columns (docs/trace-schema.md, "steps"). */
 typedef enum dt_hash_group {
@@ -119,6 +137,16 @@ void dt_trace_run_info_free(dt_trace_run_info *info);
 ** neither): the run never computed the steps after it. */
 uint64_t dt_trace_run_last_step(const dt_trace_run_info *info);
 
+/* Where two runs' builds differ (DT_DIFFERS_* bits; 0: the same build), and a
+** run's build from this binary on this machine. */
+unsigned dt_build_differences(const dt_trace_run_info *a, const dt_trace_run_info *b);
+unsigned dt_build_differences_from_this(const dt_trace_run_info *info);
+/* True when the differences are all within DT_BITS_HOLD_ACROSS: the two
+** builds must give the same bits. */
+bool dt_bits_promised(unsigned differences);
+/* "source revision, CPU"; "nothing" for 0. */
+void dt_build_differences_list(unsigned differences, char *out, size_t size);
+
 typedef struct dt_step_hash {
     uint64_t step;
     double time;                     /* s */
@@ -200,7 +228,7 @@ typedef struct dt_replay_report {
     bool record_damaged;       /* the row disagrees with itself, or is missing */
     bool missing_row;          /* mismatch_step is on the hash stride and has no row */
     uint64_t expected, actual; /* the step hashes at mismatch_step */
-    bool same_build;           /* the trace was written by this build */
+    unsigned build_differences; /* DT_DIFFERS_* bits between the trace's build and this one */
     double seconds;            /* wall-clock */
 } dt_replay_report;
 

@@ -93,7 +93,7 @@ int dt_cmd_replay(int argc, char **argv)
     printf("%s: run %" PRId64 ": %" PRIu64 " hashes verified, steps %" PRIu64 " to %" PRIu64
            " (from the snapshot at step %" PRIu64 ") in %.2f s%s\n", path, report.run,
            report.hashes_checked, report.snapshot_step, report.last_step, report.snapshot_step,
-           report.seconds, report.same_build ? "" : "; written by another build");
+           report.seconds, dt_bits_promised(report.build_differences) ? "" : "; written by another build");
     return 0;
 }
 

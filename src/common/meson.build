@@ -1,2 +1,2 @@
 # What every layer uses: errors, growable bytes, the worker pool, atomic file writes.
-demtrace_sources += files('errors.c', 'bytes.c', 'pool.c', 'out_file.c')
+demtrace_sources += files('errors.c', 'bytes.c', 'pool.c', 'out_file.c', 'version.c')

@@ -50,15 +50,6 @@ void dt_run_summary_fill(dt_run_summary *s, const dt_rerun *r)
     s->perturbed_step = s->perturbed ? r->perturb[0].step : 0;
 }
 
-bool dt_runs_same_build(const dt_trace_run_info *a, const dt_trace_run_info *b)
-{
-    const char *fa[] = {a->build_version, a->build_compiler, a->build_type, a->build_flags, a->cpu_model};
-    const char *fb[] = {b->build_version, b->build_compiler, b->build_type, b->build_flags, b->cpu_model};
-    for (size_t k = 0; k < sizeof fa / sizeof fa[0]; k++)
-        if (strcmp(fa[k] ? fa[k] : "", fb[k] ? fb[k] : "") != 0) return false;
-    return true;
-}
-
 /* Up to 40 characters of text around `at`, on one line. */
 static void excerpt(const char *text, size_t at, char *out, size_t size)
 {
@@ -240,8 +231,7 @@ static int seek_both(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorde
 ** non-deterministic run, nor one another build wrote. */
 static bool repeats_itself(const dt_trace_run_info *i)
 {
-    return !i->options.nondeterministic &&
-           dt_build_identity_same(i->build_version, i->build_compiler, i->build_type, i->build_flags);
+    return !i->options.nondeterministic && dt_bits_promised(dt_build_differences_from_this(i));
 }
 
 static int compare_fields(dt_rerun *a, dt_rerun *b, const recorded *ra, const recorded *rb,
@@ -277,7 +267,7 @@ int dt_bisect_runs(dt_rerun *a, dt_rerun *b, dt_bisect_result *out, dt_error *er
     memset(out, 0, sizeof *out);
     dt_run_summary_fill(&out->a, a);
     dt_run_summary_fill(&out->b, b);
-    out->same_build = dt_runs_same_build(&a->info, &b->info);
+    out->build_differences = dt_build_differences(&a->info, &b->info);
     dt_scene_note(&a->info, &b->info, out->scene_note, sizeof out->scene_note);
     out->reproduced_a = out->reproduced_b = true;
     recorded ra = {0}, rb = {0};

@@ -12,7 +12,6 @@
 
 void dt_run_summary_fill(dt_run_summary *s, const dt_rerun *r);
 /* Version, compiler, build type, flags and CPU model all agree. */
-bool dt_runs_same_build(const dt_trace_run_info *a, const dt_trace_run_info *b);
 /* "" when the canonical scene texts agree, else where they first part. */
 void dt_scene_note(const dt_trace_run_info *a, const dt_trace_run_info *b, char *out, size_t size);
 
@@ -32,6 +31,6 @@ void dt_state_diff_print(FILE *to, const dt_state_diff *d);
 /* The header lines both reports start with ("A = ...", "B = ...", builds,
 ** scenes). */
 void dt_bisect_print_runs(FILE *to, const dt_run_summary *a, const dt_run_summary *b,
-                          bool same_build, const char *scene_note);
+                          unsigned build_differences, const char *scene_note);
 
 #endif

@@ -19,12 +19,17 @@ static void print_run(FILE *to, const char *label, const dt_run_summary *s)
 }
 
 void dt_bisect_print_runs(FILE *to, const dt_run_summary *a, const dt_run_summary *b,
-                          bool same_build, const char *scene_note)
+                          unsigned build_differences, const char *scene_note)
 {
     print_run(to, "A", a);
     print_run(to, "B", b);
-    if (same_build) fprintf(to, "builds: the same (%s, cpu %s)\n", a->build, a->cpu);
-    else fprintf(to, "builds: DIFFER\n  A %s, cpu %s\n  B %s, cpu %s\n", a->build, a->cpu, b->build, b->cpu);
+    char axes[96];
+    dt_build_differences_list(build_differences, axes, sizeof axes);
+    if (!build_differences) fprintf(to, "builds: the same (%s, cpu %s)\n", a->build, a->cpu);
+    else fprintf(to, "builds: DIFFER in %s (%s)\n  A %s, cpu %s\n  B %s, cpu %s\n", axes,
+                 dt_bits_promised(build_differences) ? "the bits are promised to hold across it"
+                                                     : "the bits are not promised to hold",
+                 a->build, a->cpu, b->build, b->cpu);
     if (!scene_note[0]) fputs("scenes: the same canonical text\n", to);
     else fprintf(to, "scenes: %s\n", scene_note);
 }
@@ -106,16 +111,16 @@ static void print_recorded(FILE *to, const dt_bisect_result *r)
     fputc('\n', to);
 }
 
-static const char *why_not(const dt_run_summary *s, bool same_build)
+static const char *why_not(const dt_run_summary *s, unsigned build_differences)
 {
     if (s->nondeterministic) return "a non-deterministic run does not repeat its bits";
-    if (!same_build) return "it was written by another build";
+    if (!dt_bits_promised(build_differences)) return "it was written by another build";
     return "the trace does not describe its run (a changed scene file or build?)";
 }
 
 void dt_bisect_print(FILE *to, const dt_bisect_result *r)
 {
-    dt_bisect_print_runs(to, &r->a, &r->b, r->same_build, r->scene_note);
+    dt_bisect_print_runs(to, &r->a, &r->b, r->build_differences, r->scene_note);
     print_recorded(to, r);
     if (!r->differ) {
         fprintf(to, "IDENTICAL: every common recorded step has the same state hash%s\n",
@@ -144,7 +149,7 @@ void dt_bisect_print(FILE *to, const dt_bisect_result *r)
     for (int k = 0; k < 2; k++)
         if (bad[k])
             fprintf(to, "note: re-executing %s run %" PRId64 " does not repeat its recorded hash at step %"
-                    PRIu64 ": %s\n", bad[k]->path, bad[k]->run, at[k], why_not(bad[k], r->same_build));
+                    PRIu64 ": %s\n", bad[k]->path, bad[k]->run, at[k], why_not(bad[k], r->build_differences));
     if (r->note[0]) fprintf(to, "note: %s\n", r->note);
     if (r->pinned) {
         dt_hash_group_list(r->first_groups, groups, sizeof groups);
@@ -185,7 +190,7 @@ static void print_row(FILE *to, const char *label, const dt_growth_row *row, boo
 
 void dt_tolerance_print(FILE *to, const dt_tolerance_result *r)
 {
-    dt_bisect_print_runs(to, &r->a, &r->b, r->same_build, r->scene_note);
+    dt_bisect_print_runs(to, &r->a, &r->b, r->build_differences, r->scene_note);
     const char *norm = dt_norm_name(r->norm);
     if (r->same_time_step)
         fprintf(to, "compared: both runs re-executed side by side, every step from 0 to %" PRIu64

@@ -126,7 +126,7 @@ int dt_bisect_tolerance(const char *path_a, const char *path_b, const dt_bisect_
     if (rc == 0) {
         dt_run_summary_fill(&out->a, &a);
         dt_run_summary_fill(&out->b, &b);
-        out->same_build = dt_runs_same_build(&a.info, &b.info);
+        out->build_differences = dt_build_differences(&a.info, &b.info);
         dt_scene_note(&a.info, &b.info, out->scene_note, sizeof out->scene_note);
         double dta = a.info.time_step, dtb = b.info.time_step;
         out->same_time_step = fabs(dta - dtb) <= 1e-12 * fmax(dta, dtb);

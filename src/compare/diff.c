@@ -225,7 +225,7 @@ static void verdict(dt_diff_result *out)
             snprintf(strides, sizeof strides, " %s (hash strides %u and %u)", steps, b->a.hash_stride,
                      b->b.hash_stride);
         snprintf(out->verdict, sizeof out->verdict, "PASS: bit-identical to the golden%s%s", strides,
-                 out->same_build ? "" : " (even though the builds differ)");
+                 out->judged_by_bits ? "" : " (even though the builds differ)");
         return;
     }
     if (out->judged_by_bits) {
@@ -235,9 +235,11 @@ static void verdict(dt_diff_result *out)
                      "golden at step %llu", (unsigned long long)b->a.last_step, b->a.status,
                      (unsigned long long)b->b.last_step);
         else if (!out->identical)
-            snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits differ on the golden's own build "
-                     "(first at step %llu): the physics changed; if that is intended, regenerate the "
-                     "golden traces (scripts/regenerate-golden.sh) and say why in the commit",
+            snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits differ %s (first at step %llu): "
+                     "the physics changed; if that is intended, regenerate the golden traces "
+                     "(scripts/regenerate-golden.sh) and say why in the commit",
+                     out->build_differences ? "on the golden's toolchain, where they are promised to hold "
+                                              "across source revisions" : "on the golden's own build",
                      (unsigned long long)b->first_step);
         else if (missing[0])
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits are identical %s, but %s: a KPI "
@@ -292,8 +294,8 @@ int dt_diff_run(const char *run_path, const char *golden_path, const dt_diff_opt
         /* only the steps both recorded can be compared: a run hashed at
         ** another stride can still be bit-identical */
         out->identical = !out->bits.differ;
-        out->same_build = out->bits.same_build;
-        out->judged_by_bits = out->same_build;
+        out->build_differences = out->bits.build_differences;
+        out->judged_by_bits = dt_bits_promised(out->build_differences);
         rc = diff_kpis(&run, &golden, out, err);
     }
     if (rc == 0) rc = diff_fields(&run, &golden, out, err);

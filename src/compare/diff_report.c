@@ -45,8 +45,12 @@ void dt_diff_print(FILE *to, const dt_diff_result *r)
 {
     fputs("diff: A = the run, B = the golden\n", to);
     dt_bisect_print(to, &r->bits);
-    if (!r->same_build)
-        fputs("BUILDS DIFFER: the golden's bits are not expected here; judged by its tolerances\n", to);
+    if (!r->judged_by_bits) {
+        char axes[96];
+        dt_build_differences_list(r->build_differences, axes, sizeof axes);
+        fprintf(to, "BUILDS DIFFER in %s: the golden's bits are not promised here; judged by its "
+                "tolerances\n", axes);
+    }
     print_tolerances(to, &r->tol);
     fprintf(to, "KPIs: %d compared, %d beyond tolerance", r->kpis_compared, r->kpis_failed);
     if (r->missing_from_run) fprintf(to, ", %d missing from the run", r->missing_from_run);

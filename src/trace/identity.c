@@ -5,11 +5,18 @@
 */
 #include "trace/identity.h"
 
+#include "demtrace/trace.h"
+
 #include "dt_build_config.h"
+#include "dt_revision.h"
 
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+
+/* "0.1.0+3f2a9c1e0b4d" and the like: the version, then the source revision
+** as semantic versioning's build metadata. */
+#define DT_BUILD_VERSION DT_VERSION "+" DT_REVISION
 
 /* The first "model name" of /proc/cpuinfo (x86; ARM kernels may only give
 ** "CPU part", then the machine stays "unknown"). */
@@ -34,18 +41,54 @@ static void cpu_model(char *out, size_t size)
 
 void dt_build_identity_get(dt_build_identity *out)
 {
-    out->version = DT_VERSION;
+    out->version = DT_BUILD_VERSION;
     out->compiler = DT_COMPILER;
     out->build_type = DT_BUILD_TYPE;
     out->flags = DT_BUILD_FLAGS;
     cpu_model(out->cpu_model, sizeof out->cpu_model);
 }
 
-bool dt_build_identity_same(const char *version, const char *compiler, const char *build_type,
-                            const char *flags)
+static int differs(const char *a, const char *b)
 {
-    return strcmp(version, DT_VERSION) == 0 && strcmp(compiler, DT_COMPILER) == 0 &&
-           strcmp(build_type, DT_BUILD_TYPE) == 0 && strcmp(flags, DT_BUILD_FLAGS) == 0;
+    return strcmp(a ? a : "", b ? b : "") != 0;
+}
+
+unsigned dt_build_differences(const dt_trace_run_info *a, const dt_trace_run_info *b)
+{
+    return (differs(a->build_version, b->build_version) ? DT_DIFFERS_SOURCE : 0) |
+           (differs(a->build_compiler, b->build_compiler) ? DT_DIFFERS_COMPILER : 0) |
+           (differs(a->build_type, b->build_type) ? DT_DIFFERS_BUILD_TYPE : 0) |
+           (differs(a->build_flags, b->build_flags) ? DT_DIFFERS_FLAGS : 0) |
+           (differs(a->cpu_model, b->cpu_model) ? DT_DIFFERS_CPU : 0);
+}
+
+unsigned dt_build_differences_from_this(const dt_trace_run_info *info)
+{
+    dt_build_identity here;
+    dt_build_identity_get(&here);
+    dt_trace_run_info this_build = {.build_version = (char *)here.version,
+                                    .build_compiler = (char *)here.compiler,
+                                    .build_type = (char *)here.build_type,
+                                    .build_flags = (char *)here.flags,
+                                    .cpu_model = here.cpu_model};
+    return dt_build_differences(info, &this_build);
+}
+
+bool dt_bits_promised(unsigned differences)
+{
+    return (differences & ~(unsigned)DT_BITS_HOLD_ACROSS) == 0;
+}
+
+void dt_build_differences_list(unsigned differences, char *out, size_t size)
+{
+    static const char *const names[] = {"source revision", "compiler", "build type", "flags", "CPU"};
+    out[0] = '\0';
+    for (unsigned k = 0; k < sizeof names / sizeof names[0]; k++) {
+        if (!(differences & (1u << k))) continue;
+        size_t used = strlen(out);
+        snprintf(out + used, size - used, "%s%s", used ? ", " : "", names[k]);
+    }
+    if (!out[0]) snprintf(out, size, "nothing");
 }
 
 void dt_utc_now(char *out, size_t size)

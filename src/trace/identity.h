@@ -9,15 +9,13 @@
 #include <stddef.h>
 
 typedef struct dt_build_identity {
-    const char *version, *compiler, *build_type, *flags;  /* from dt_build_config.h */
+    const char *version;   /* "0.1.0+<source revision>" (dt_build_config.h, dt_revision.h) */
+    const char *compiler, *build_type, *flags;  /* from dt_build_config.h */
     char cpu_model[256];                                  /* /proc/cpuinfo, or "unknown" */
 } dt_build_identity;
 
 void dt_build_identity_get(dt_build_identity *out);
 
-/* True when a run recorded with these strings was built like this binary. */
-bool dt_build_identity_same(const char *version, const char *compiler, const char *build_type,
-                            const char *flags);
 
 /* "2025-01-31T12:34:56Z" */
 void dt_utc_now(char *out, size_t size);

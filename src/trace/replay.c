@@ -98,7 +98,7 @@ static int mismatch(const char *path, const rebuilt *r, const dt_replay_report *
     const char *why = out->record_damaged ? ""
         : r->info.options.nondeterministic
         ? "; the run was non-deterministic, so its hashes are not expected to repeat"
-        : (!out->same_build ? "; the trace was written by another build" : "");
+        : (!dt_bits_promised(out->build_differences) ? "; the trace was written by another build" : "");
     return dt_fail(err, DT_ERR_MISMATCH, "%s: run %lld: step %llu %s (%s%sreplayed from the snapshot "
                    "at step %llu)%s", path, (long long)r->info.id,
                    (unsigned long long)out->mismatch_step, what, detail, detail[0] ? "; " : "",
@@ -141,8 +141,7 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
     if (rc == 0) {
         out->run = r.info.id;
         out->snapshot_step = r.snapshot_step;
-        out->same_build = dt_build_identity_same(r.info.build_version, r.info.build_compiler,
-                                                 r.info.build_type, r.info.build_flags);
+        out->build_differences = dt_build_differences_from_this(&r.info);
         uint64_t to = o->to_step ? o->to_step : r.info.last_hash_step;
         if (r.info.hash_rows == 0)
             rc = dt_fail(err, DT_ERR_TRACE, "%s: run %lld recorded no hashes; nothing to verify",

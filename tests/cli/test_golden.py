@@ -3,11 +3,13 @@ recorded command (runs.command_line, with the trace written here instead)
 and diffed against it.
 
 The reference toolchain is Debian 12, gcc 12.2, x86-64 with the meson
-build's flags: the golden's runs row records the build identity (version,
-compiler, build type, flags, CPU). When this build has the same identity the
-re-run must be bit-identical. When it differs, diff must say so
-("BUILDS DIFFER") and judge by the golden's tolerances, which the re-run
-must meet.
+build's flags: the golden's runs row records the build identity (version
+with the source revision, compiler, build type, flags, CPU). The bits are
+promised across source revisions (a commit that moves them re-records the
+goldens), so when this build has the golden's toolchain the re-run must be
+bit-identical, whatever its revision. When the toolchain differs, diff
+must say so ("BUILDS DIFFER in ...") and judge by the golden's tolerances,
+which the re-run must meet.
 
 Also: a deliberate change of the physics (a friction coefficient 0.3 ->
 0.30001 in scene B) makes diff fail with a report that names the scene
@@ -24,7 +26,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from clitest import SOURCE, first_differing_recorded_step, main, report, rows, run  # noqa: E402
 
 GOLDEN = os.path.join(SOURCE, "golden")
-IDENTITY = "build_version, build_compiler, build_type, build_flags, cpu_model"
+TOOLCHAIN = "build_compiler, build_type, build_flags, cpu_model"
 
 
 def query(path, sql, *args):
@@ -53,8 +55,8 @@ def diff(trace, golden):
     return code, out
 
 
-def same_identity(a, b):
-    return query(a, f"SELECT {IDENTITY} FROM runs") == query(b, f"SELECT {IDENTITY} FROM runs")
+def same_toolchain(a, b):
+    return query(a, f"SELECT {TOOLCHAIN} FROM runs") == query(b, f"SELECT {TOOLCHAIN} FROM runs")
 
 
 def check_golden(tmp, name):
@@ -62,14 +64,16 @@ def check_golden(tmp, name):
     trace = rerun(golden, tmp)
     code, out = diff(trace, golden)
     verdict = out.strip().splitlines()[-1]
-    if same_identity(trace, golden):
+    if same_toolchain(trace, golden):
         assert code == 0, out
         assert "IDENTICAL: every common recorded step has the same state hash" in out, out
         assert verdict == "PASS: bit-identical to the golden", out
+        (golden_source,), (run_source,) = (query(p, "SELECT build_version FROM runs") for p in (golden, trace))
         report(f"{name}: bit-identical on the reference toolchain "
-               f"({query(golden, 'SELECT build_compiler FROM runs')[0]})")
+               f"({query(golden, 'SELECT build_compiler FROM runs')[0]}; golden {golden_source}, run {run_source})")
     else:
-        assert "BUILDS DIFFER: the golden's bits are not expected here; judged by its tolerances" in out, out
+        assert re.search(r"^BUILDS DIFFER in [a-zA-Z ,]+: the golden's bits are not promised here; judged by its "
+                         r"tolerances$", out, re.M), out
         assert code == 0 and verdict.startswith("PASS"), out
         report(f"{name}: another build than the golden's; {verdict}")
 
@@ -117,8 +121,9 @@ def test_a_changed_friction_fails_with_a_readable_report(tmp):
     assert re.search(r"^  contact\.tangential_spring +series .*BEYOND$", out, re.M), out
     assert re.search(r"^KPIs: \d+ compared, [1-9]\d* beyond tolerance$", out, re.M), out
     verdict = out.strip().splitlines()[-1]
-    if same_identity(trace, golden):
-        assert verdict.startswith(f"FAIL: the bits differ on the golden's own build (first at step {step})"), out
+    if same_toolchain(trace, golden):
+        assert verdict.startswith("FAIL: the bits differ on the golden's toolchain, where they are promised to "
+                                  f"hold across source revisions (first at step {step})"), out
     else:
         assert verdict.startswith("FAIL by tolerances (the builds differ)"), out
     report(f"friction 0.30001: first differing step {step}; {verdict[:60]}...")

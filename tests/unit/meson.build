@@ -16,7 +16,7 @@ foreach t : ['scene', 'scene_overrides', 'scene_generate']
     workdir : meson.current_source_dir())
 endforeach
 # trace: snapshots, the SQLite store, replay/resume, kill tests
-foreach t : ['state_hash', 'trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
+foreach t : ['build_identity', 'state_hash', 'trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
   exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
   test(t, exe, suite : 'unit', env : test_env, timeout : 600)
 endforeach

@@ -255,7 +255,7 @@ static void diff_verdicts(void)
     static dt_diff_result r;
     dt_error err;
     CHECK_MSG(dt_diff_run(path, base, NULL, &r, &err) == 0, "%s", err.message);
-    CHECK(r.identical && r.same_build && r.pass && r.kpis_failed == 0 && r.fields_valid);
+    CHECK(r.identical && r.build_differences == 0 && r.pass && r.kpis_failed == 0 && r.fields_valid);
     CHECK(strncmp(r.verdict, "PASS: bit-identical", 19) == 0);
     CHECK(record_b(path, sizeof path, "moved.db", 1, "617:0:y") == 0);
     CHECK(dt_diff_run(path, base, NULL, &r, &err) == 0);

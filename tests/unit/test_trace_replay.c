@@ -32,7 +32,7 @@ static int replay_everywhere(const char *name, const dt_scene *scene, uint64_t s
             return -1;
         }
         if (report.snapshot_step != s || report.hashes_checked != steps - s + 1 ||
-            report.last_step != steps || report.mismatch || !report.same_build) {
+            report.last_step != steps || report.mismatch || report.build_differences != 0) {
             printf("  %s: from %llu: checked %llu hashes to %llu\n", name, (unsigned long long)s,
                    (unsigned long long)report.hashes_checked, (unsigned long long)report.last_step);
             return -1;
