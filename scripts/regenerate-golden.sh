@@ -142,6 +142,10 @@ with another toolchain (compiler, build type, flags or CPU, compared from
 the runs rows) is judged by the tolerances the golden states in its
 `golden` table (docs/trace-schema.md, "golden"), and diff says which part
 of the build differs.
+`tests/cli/test_verify.py` runs `demtrace verify --replay` on each: the file
+intact, every row well-formed, no gap, every snapshot restored to its
+recorded hash and every snapshot interval replayed (docs/trace-schema.md,
+"Verify").
 
 Made with: {toolchain}
 (`demtrace info golden/NAME.db` shows the same build fields).
