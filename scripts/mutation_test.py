@@ -133,6 +133,15 @@ MUTATIONS = [
      "world->stats.coulomb_slides += world->worker[w].slides;",
      "world->stats.coulomb_slides += 0 * world->worker[w].slides;",
      "the Coulomb slides not added to the run's statistics"),
+    ("pow-drops-log-tail", "src/engine/portable_math.c",
+     "return exp_parts(product, product_err + y * l_lo);", "return exp_parts(product, product_err);",
+     "x^y from ln x's leading double alone, its low part dropped"),
+    ("log-square-rounded", "src/engine/portable_math.c",
+     "(u_lo - u_hi * u_lo - 0.5 * u_sq_err);", "(u_lo - u_hi * u_lo);",
+     "ln x with u^2 / 2 rounded to a double: ln x near 1 loses its relative accuracy"),
+    ("exp-table-tail-dropped", "src/engine/portable_math.c",
+     "double v = t->hi + (t->hi * q + (t->lo + t->lo * q));", "double v = t->hi + t->hi * q;",
+     "2^(j/128) from its leading double alone"),
 ]
 
 

@@ -1,5 +1,6 @@
 demtrace_sources += files(
   'bytes.c',
+  'portable_math.c',
   'errors.c',
   'out_file.c',
   'pool.c',
