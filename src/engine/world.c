@@ -4,6 +4,7 @@
 */
 #include "engine/contact_batch.h"
 #include "engine/pool.h"
+#include "engine/portable_math.h"
 #include "engine/step.h"
 #include "engine/world_impl.h"
 #include "models/conventions.h"
@@ -59,7 +60,7 @@ static void fill_pair_params(dt_pair_params *pp, const dt_scene *scene,
         pp->eepa_chi = e->adhesion_exponent;
         pp->eepa_gamma = e->surface_energy;
         pp->eepa_ksf = e->tangential_stiffness_factor;
-        pp->eepa_lambda_pow = pow(e->plasticity_ratio, 1.0 / e->loading_exponent);
+        pp->eepa_lambda_pow = dt_pow(e->plasticity_ratio, 1.0 / e->loading_exponent);
     }
 }
 

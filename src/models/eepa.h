@@ -15,15 +15,17 @@
 #include <math.h>
 
 #include "engine/contacts.h"
+#include "engine/portable_math.h"
 #include "engine/world_impl.h"
 
 /* delta^exponent with the Hertz-like exponent 1.5 computed exactly as the
 ** Hertz model does, so that EEPA with m = 1.5 and no plasticity reproduces
-** Hertz-Mindlin bit for bit. */
+** Hertz-Mindlin bit for bit; any other exponent by the engine's own pow,
+** whose bits do not depend on the CPU or the libm (engine/portable_math.h). */
 static inline double dt_eepa_power(double delta, double exponent)
 {
     if (exponent == 1.5) return sqrt(delta) * delta;
-    return pow(delta, exponent);
+    return dt_pow(delta, exponent);
 }
 
 /* The adhesion branch fixed by the envelope overlap d_e. */
@@ -38,7 +40,7 @@ static inline void dt_eepa_adhesion_branch(const dt_pair_params *pp, double k2,
     s->f_min = f_surface > f_lim ? f_surface : 0.5 * (f0 + f_lim);
     double pull = f0 - s->f_min;
     if (pull > 0.0) {
-        double delta_min = pow(de_m - pull / k2, 1.0 / pp->eepa_m);
+        double delta_min = dt_pow(de_m - pull / k2, 1.0 / pp->eepa_m);
         s->k_a = pull / dt_eepa_power(delta_min, pp->eepa_chi);
     } else {
         s->k_a = 0.0;

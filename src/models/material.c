@@ -6,11 +6,12 @@
 #include <math.h>
 
 #include "demtrace/scene.h"
+#include "engine/portable_math.h"
 
 double dt_damping_ratio(double restitution)
 {
     if (restitution >= 1.0) return 0.0;
-    double log_e = log(restitution);
+    double log_e = dt_log(restitution);  /* not libm's log, whose last bit varies by CPU */
     return -log_e / sqrt(log_e * log_e + M_PI * M_PI);
 }
 

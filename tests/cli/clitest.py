@@ -20,9 +20,11 @@ def scene(name):
     return os.path.join(SOURCE, "scenes", name)
 
 
-def run(*args, cwd=None, check=True):
-    """Run demtrace; returns (exit status, stdout, stderr)."""
-    proc = subprocess.run([DEMTRACE, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+def run(*args, cwd=None, check=True, env=None):
+    """Run demtrace; returns (exit status, stdout, stderr). `env`: variables
+    added to this process's environment for the run."""
+    proc = subprocess.run([DEMTRACE, *args], cwd=cwd, capture_output=True, text=True, timeout=600,
+                          env=None if env is None else dict(os.environ, **env))
     if check and proc.returncode != 0:
         raise AssertionError(f"demtrace {' '.join(args)} exited {proc.returncode}: {proc.stderr.strip()}")
     return proc.returncode, proc.stdout, proc.stderr

@@ -2,6 +2,7 @@
 ** EEPA: the branches, their switches, the history and the contact's life
 ** (docs/models.md, EEPA), driven by prescribed overlap paths and by scene A.
 */
+#include "engine/portable_math.h"
 #include "engine/world_impl.h"
 #include "fixtures.h"
 #include "harness.h"
@@ -24,7 +25,7 @@ static dt_pair_params eepa_card(double f0, double lambda, double gamma, double m
     pp.eepa_chi = chi;
     pp.eepa_gamma = gamma;
     pp.eepa_ksf = 0.4;
-    pp.eepa_lambda_pow = pow(lambda, 1.0 / m);
+    pp.eepa_lambda_pow = dt_pow(lambda, 1.0 / m);  /* as the world computes it */
     return pp;
 }
 
