@@ -4,10 +4,15 @@ tolerances are derived (golden/README.md, "Tolerances").
 
     /usr/bin/python3 scripts/golden_spread.py DEMTRACE NAME RUNS -- RUN ARGS...
 
-Runs the golden's command RUNS times, each with one last bit of one
-particle's position flipped at step 0 (`--perturb 0:P:F`, P spread over the
-bed, F cycling x y z): a different starting bed by one ULP, which is what
-another compiler or FMA contraction gives the generator's positions. Writes
+Runs the golden's command RUNS times, each from another starting bed: the
+generator's seed set to 2, 3, ... (`--set seed=K`; the golden's own is 1). That is the spread a
+build of another compiler or with FMA contraction meets: a position one ULP
+apart flips one of the loose generator's overlap tests, and from there the
+generator draws another bed. (Flipping one bit of the golden's own bed
+instead, `--perturb 0:P:x`, gives a spread four to ten times narrower on
+the settled bed's voidage and density: the bed keeps the memory of its
+pour; an FMA build's voidage lies 9.4 of those standard deviations away,
+measured on 2026-12-18.) Writes
 golden/spread-NAME.json: per final KPI the runs' values, mean, standard
 deviation, min and max. Two runs at a time (the machine's two cores).
 """
@@ -29,28 +34,17 @@ def final_kpis(path):
         db.close()
 
 
-def particle_count(path):
-    db = sqlite3.connect(path)
-    try:
-        return db.execute("SELECT particle_count FROM runs").fetchone()[0]
-    finally:
-        db.close()
-
-
 def main(argv):
     demtrace, name, runs = argv[0], argv[1], int(argv[2])
     args = argv[argv.index("--") + 1:]
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     golden = os.path.join(root, "golden", name + ".db")
-    count = particle_count(golden)
     with tempfile.TemporaryDirectory() as tmp:
         def one(k):
-            particle = (k * count) // runs + k % 7
-            field = "xyz"[k % 3]
             trace = os.path.join(tmp, f"{k}.db")
-            subprocess.run([demtrace, "run", *args, "--perturb", f"0:{particle}:{field}", "--trace", trace,
-                            "--quiet"], cwd=root, check=True)
-            return f"0:{particle}:{field}", final_kpis(trace)
+            subprocess.run([demtrace, "run", *args, "--set", f"seed={k + 2}", "--trace", trace, "--quiet"],
+                           cwd=root, check=True)
+            return f"seed={k + 2}", final_kpis(trace)
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
             results = list(pool.map(one, range(runs)))
     reference = final_kpis(golden)
@@ -63,7 +57,7 @@ def main(argv):
         sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
         kpis[kpi] = {"golden": reference[kpi], "values": values, "mean": mean, "sd": sd,
                      "min": min(values), "max": max(values)}
-    out = {"golden": name, "runs": runs, "perturbations": [p for p, _ in results], "command": args, "kpis": kpis}
+    out = {"golden": name, "runs": runs, "variants": [p for p, _ in results], "command": args, "kpis": kpis}
     path = os.path.join(root, "golden", f"spread-{name}.json")
     with open(path, "w") as f:
         json.dump(out, f, indent=1)

@@ -59,12 +59,14 @@ EOF
 }
 
 # Per-KPI relative tolerances of a chaotic golden, derived from the spread
-# of its KPIs over starting beds one ULP apart (golden/spread-NAME.json,
-# measured by scripts/golden_spread.py, which a change of the physics
-# re-runs): SPREAD_SIGMAS standard deviations of that spread, and at least
-# 1.5 times the largest distance of a perturbed run from the golden, over
-# the golden's |value|. A KPI that is 0 in the golden is left to kpi_abs_tol.
-SPREAD_SIGMAS=6
+# of its final KPIs over other starting beds (golden/spread-NAME.json: ten
+# generator seeds, measured by scripts/golden_spread.py, which a change of
+# the physics re-runs): SPREAD_SIGMAS standard deviations of that spread
+# over the golden's |value|. Three: a doubled rolling limit moves the
+# reduced draw-down's voidage and bulk density by 3.8 of them and fails;
+# an FMA build lies 0.7 of them from the golden and passes (golden/README.md,
+# "Tolerances"). A KPI that is 0 in the golden is left to kpi_abs_tol.
+SPREAD_SIGMAS=3
 spread_tolerances() {
     "$python" - "$1" "$SPREAD_SIGMAS" <<'EOF'
 import json, sys
@@ -73,8 +75,7 @@ sigmas = float(sys.argv[2])
 for name, k in sorted(spread["kpis"].items()):
     if k["golden"] == 0:
         continue
-    reach = max(abs(v - k["golden"]) for v in k["values"])
-    print(f"{name}={max(sigmas * k['sd'], 1.5 * reach) / abs(k['golden']):.3g}")
+    print(f"{name}={sigmas * k['sd'] / abs(k['golden']):.3g}")
 EOF
 }
 

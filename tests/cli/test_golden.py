@@ -15,6 +15,7 @@ Also: a deliberate change of the physics (a friction coefficient 0.3 ->
 0.30001 in scene B) makes diff fail with a report that names the scene
 difference, the first differing step and the KPI beyond tolerance; and the
 tolerance verdict itself, by relabelling a copy of a run as another build."""
+import json
 import os
 import re
 import shlex
@@ -195,6 +196,51 @@ def test_another_build_is_judged_by_tolerances(tmp):
     db.close()
     code, out = diff(trace, wide)
     assert code == 0 and out.strip().endswith("PASS by tolerances (the builds differ; bits differ)"), out
+
+
+def relabel_as_fma_build(path):
+    """A copy of a run labelled as built with FMA contraction: flags that
+    change floating-point results, across which no bits are promised."""
+    db = sqlite3.connect(path)
+    db.execute("UPDATE runs SET build_flags = replace(build_flags, '-ffp-contract=off', '-ffp-contract=fast')")
+    db.commit()
+    db.close()
+
+
+def test_the_draw_down_tolerances_catch_a_doubled_rolling_limit_and_accept_another_bed(tmp):
+    """The reduced draw-down's tolerances are three standard deviations of
+    its KPIs over ten other generator seeds (golden/spread-D-drawdown-reduced.json).
+    Judged by them as another build: the rolling limit doubled fails (on the
+    settled bed's voidage and bulk density, 3.8 of those deviations), and the
+    same scene from another seed passes (another starting bed: what an FMA
+    build's generator makes)."""
+    golden = os.path.join(GOLDEN, "D-drawdown-reduced.db")
+    spread = json.load(open(os.path.join(GOLDEN, "spread-D-drawdown-reduced.json")))
+    tolerances = dict(rows(golden, "SELECT name, value FROM golden WHERE name LIKE 'kpi_rel_tol:%'"))
+    for kpi in ("voidage.before_opening", "bulk_density.before_opening"):
+        k = spread["kpis"][kpi]
+        assert abs(tolerances["kpi_rel_tol:" + kpi] - 3 * k["sd"] / abs(k["golden"])) < 1e-3 * tolerances[
+            "kpi_rel_tol:" + kpi], (kpi, tolerances, k)
+    doubled = os.path.join(tmp, "doubled")
+    os.mkdir(doubled)
+    trace = rerun(golden, doubled, "--set", "interactions[0].rolling_friction=0.2",
+                  "--set", "interactions[1].rolling_friction=0.2")
+    relabel_as_fma_build(trace)
+    code, out = diff(trace, golden)
+    verdict = out.strip().splitlines()[-1]
+    assert code == 1 and verdict.startswith("FAIL by tolerances"), out
+    for kpi in ("voidage.before_opening", "bulk_density.before_opening"):
+        assert re.search(rf"^  {re.escape(kpi)} +final .*BEYOND$", out, re.M), out
+    report(f"rolling limit doubled: {verdict}")
+    other = os.path.join(tmp, "other")
+    os.mkdir(other)
+    seed = spread["variants"][0].split("=")[1]
+    trace = rerun(golden, other, "--set", f"seed={seed}")
+    relabel_as_fma_build(trace)
+    code, out = diff(trace, golden)
+    verdict = out.strip().splitlines()[-1]
+    assert code == 0 and verdict.startswith("PASS by tolerances"), out
+    report(f"seed {seed} instead of 1: {verdict}")
 
 
 if __name__ == "__main__":
