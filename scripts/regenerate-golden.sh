@@ -19,7 +19,7 @@ python=/usr/bin/python3
 cd "$root"   # scene paths in the recorded commands are relative to the tree
 mkdir -p golden
 
-# golden NAME "NOTE" KPI_REL KPI_ABS POSITION_ABS VELOCITY_ABS [KPI=REL ...] -- RUN ARGS...
+# golden NAME "NOTE" KPI_REL KPI_ABS POSITION_ABS VELOCITY_ABS [KPI=REL | band:KPI=CENTRE:HALF ...] -- RUN ARGS...
 golden() {
     local name=$1 note=$2 kpi_rel=$3 kpi_abs=$4 position=$5 velocity=$6
     shift 6
@@ -50,22 +50,28 @@ rows = [("kpi_rel_tol", float(kpi_rel), None), ("kpi_abs_tol", float(kpi_abs), N
         ("toolchain", None, f"{os_name}, {platform.machine()}, {compiler}, {build_type}, flags \"{flags}\", cpu {cpu}"),
         ("command", None, command), ("note", None, note)]
 for item in overrides:
-    kpi, rel = item.rsplit("=", 1)
-    rows.append((f"kpi_rel_tol:{kpi}", float(rel), None))
+    kpi, value = item.rsplit("=", 1)
+    if kpi.startswith("band:"):
+        centre, half = value.split(":")
+        rows += [(f"kpi_band_centre:{kpi[5:]}", float(centre), None), (f"kpi_band_half:{kpi[5:]}", float(half), None)]
+    else:
+        rows.append((f"kpi_rel_tol:{kpi}", float(value), None))
 db.executemany("INSERT INTO golden VALUES (?, ?, ?)", rows)
 db.commit()
 db.close()
 EOF
 }
 
-# Per-KPI relative tolerances of a chaotic golden, derived from the spread
-# of its final KPIs over other starting beds (golden/spread-NAME.json: ten
-# generator seeds, measured by scripts/golden_spread.py, which a change of
-# the physics re-runs): SPREAD_SIGMAS standard deviations of that spread
-# over the golden's |value|. Three: a doubled rolling limit moves the
-# reduced draw-down's voidage and bulk density by 3.8 of them and fails;
-# an FMA build lies 0.7 of them from the golden and passes (golden/README.md,
-# "Tolerances"). A KPI that is 0 in the golden is left to kpi_abs_tol.
+# The bands of a chaotic golden's final KPIs, from their spread over other
+# starting beds (golden/spread-NAME.json: ten generator seeds, measured by
+# scripts/golden_spread.py, which a change of the physics re-runs): the
+# mean of the ten runs +- SPREAD_SIGMAS of their standard deviations. A
+# band, not a tolerance around the golden's value: the golden is one bed of
+# the ten's kind and may lie far out (its top-left angle does, by 3.0 of them).
+# Three: a doubled rolling limit puts the voidage and the bulk density 4.8
+# of them from the mean and fails; another seed, or an FMA build, passes
+# (golden/README.md, "Tolerances"). A KPI without spread (0 before the
+# slides open) is left to kpi_abs_tol.
 SPREAD_SIGMAS=3
 spread_tolerances() {
     "$python" - "$1" "$SPREAD_SIGMAS" <<'EOF'
@@ -73,9 +79,9 @@ import json, sys
 spread = json.load(open(sys.argv[1]))
 sigmas = float(sys.argv[2])
 for name, k in sorted(spread["kpis"].items()):
-    if k["golden"] == 0:
+    if k["sd"] == 0:
         continue
-    print(f"{name}={sigmas * k['sd'] / abs(k['golden']):.3g}")
+    print(f"band:{name}={k['mean']!r}:{sigmas * k['sd']:.6g}")
 EOF
 }
 
@@ -100,7 +106,7 @@ golden C-rolling-slope-mu_r0.1 "scene C, mu_r 0.1: drop, settle, tilt at 0.3 s, 
     scenes/C-rolling-slope.json --case mu_r0.1 --set duration=0.32 --set output.kpi_every=50 \
     --hash-stride 1 --snapshot-every 5000
 golden D-drawdown-reduced "the whole reduced draw-down (1.6 s): generation, settling, the slides opening, the flow and the heaps, with every final KPI (tests/cli/test_drawdown.py reads them here instead of running the scene again); the flow is chaotic, so another build is judged on its bulk KPIs, and the field bounds only say the particles stayed in the box" \
-    0.1 1e-9 0.5 5.0 max_overlap_ratio=1 $(spread_tolerances golden/spread-D-drawdown-reduced.json) -- \
+    0.1 1e-9 1.12 5.0 max_overlap_ratio=1 $(spread_tolerances golden/spread-D-drawdown-reduced.json) -- \
     scenes/D-drawdown-reduced.json --hash-stride 10 --snapshot-every 20000
 
 "$python" - "$demtrace" <<'EOF'
@@ -169,7 +175,9 @@ For a run made by another build: a KPI passes when its difference is within
 difference at a common step over the series' largest |value|) or within
 `kpi_abs_tol`; the fields pass when the max over particles of the position
 difference at the last common snapshot is within `position_abs_tol` (m) and of
-the velocity difference within `velocity_abs_tol` (m/s).
+the velocity difference within `velocity_abs_tol` (m/s). A final KPI with a
+band (`kpi_band_centre:NAME`, `kpi_band_half:NAME`) passes instead when it
+lies within centre ± half.
 
 The values come from a second build of the same tree with FMA contraction
 (`meson setup B -Dc_args="-ffp-contract=fast -mfma"`), diffed against these
@@ -179,12 +187,24 @@ Coulomb limit), but only by rounding: KPIs by at most 3e-14 relative,
 positions by 2e-16 m, velocities by 2e-15 m/s; the tolerances (1e-9 relative,
 1e-12 m, 1e-9 m/s) leave a wide margin and still catch any change of the
 physics. The draw-down is chaotic: the FMA build's generator already places
-714 particles 1 ULP apart, and by 0.8 s particles are up to 0.16 m apart;
-its bulk density and voidage differ by 0.5 %, the contact-count series by
-3 %, the largest overlap by 32 %, the residual kinetic energy of the settled
-bed by a factor 3. So another build is judged on its bulk KPIs (10 %, with
-the two noisy ones loose), and its field bounds only say that no particle
-left the box.
+714 particles 1 ULP apart, and at the end particles are up to 0.55 m apart.
+Its final KPIs are judged by bands measured on the physics itself: the mean
+± 3 standard deviations of each KPI over ten runs from other starting beds
+(generator seeds 2 to 11; `scripts/golden_spread.py`, its data in
+`golden/spread-D-drawdown-reduced.json`, re-measured by a change of the
+physics). Other beds, not one bit flipped in the golden's own: flipping a
+last bit at step 0 spreads the settled bed's voidage 13 times less (sd
+0.00025 against 0.0033) because the bed keeps the memory of its pour, and
+the FMA build lies 9.4 of those narrow deviations from the golden but 1.5
+of the seeds' from their mean. Bands, not tolerances around the golden's
+value: the golden is one bed of that kind and may lie far out (its top-left
+angle, 66°, is 3.0 deviations above the seeds' mean of 49°). Measured with
+them (tests/cli/test_golden.py): the rolling limit doubled (μ_r 0.1 → 0.2)
+puts the voidage and the bulk density 4.8 deviations from the mean and
+fails; seed 2 passes, and so does the FMA build. The angles of 1,750
+pellets are too noisy to tell much (bands of ±17° to ±31°); the series keep
+a plain 10 % (the largest overlap 100 %), and the field bounds only say
+that no particle left the box (1.12 m, its diagonal).
 
 ## The traces ({total / 1e6:.1f} MB in all)
 

@@ -33,6 +33,13 @@ typedef struct dt_golden_tolerances {
     int overrides;               /* kpi_rel_tol:NAME rows */
     char override_name[DT_GOLDEN_OVERRIDES][DT_NAME_MAX];
     double override_rel[DT_GOLDEN_OVERRIDES];
+    /* kpi_band_centre:NAME and kpi_band_half:NAME rows: a final KPI of a
+    ** chaotic golden passes when it lies within centre +- half, the spread
+    ** of that KPI over other starting beds (golden/README.md), instead of
+    ** within a tolerance around the golden's one value */
+    int bands;
+    char band_name[DT_GOLDEN_OVERRIDES][DT_NAME_MAX];
+    double band_centre[DT_GOLDEN_OVERRIDES], band_half[DT_GOLDEN_OVERRIDES];
     char toolchain[512];         /* text of the toolchain row, "" when absent */
 } dt_golden_tolerances;
 
@@ -41,6 +48,8 @@ typedef struct dt_golden_tolerances {
 int dt_golden_read(dt_trace *trace, dt_golden_tolerances *out, dt_error *err);
 /* The relative tolerance of one KPI: its override, else kpi_rel. */
 double dt_golden_kpi_rel(const dt_golden_tolerances *t, const char *kpi);
+/* The band of a final KPI (index into band_*), or -1. */
+int dt_golden_kpi_band(const dt_golden_tolerances *t, const char *kpi);
 
 typedef struct dt_kpi_diff {
     char name[DT_NAME_MAX];
@@ -52,6 +61,7 @@ typedef struct dt_kpi_diff {
     double abs_diff;             /* |run - golden| (series: the largest) */
     double rel_diff;             /* final: over |golden|; series: over the series' max |golden| */
     double rel_tol;              /* NaN: none stated */
+    int band;                    /* dt_golden_kpi_band, or -1: judged by rel_tol */
     bool pass;
 } dt_kpi_diff;
 

@@ -57,6 +57,14 @@ static double distance(double a, double b)
 
 static void judge(dt_kpi_diff *d, const dt_golden_tolerances *t)
 {
+    d->band = d->final ? dt_golden_kpi_band(t, d->name) : -1;
+    if (d->band >= 0) {
+        /* NaN bounds pass nothing */
+        d->rel_tol = NAN;
+        d->pass = d->in_run && d->in_golden &&
+                  (d->abs_diff == 0 || fabs(d->run - t->band_centre[d->band]) <= t->band_half[d->band]);
+        return;
+    }
     d->rel_tol = dt_golden_kpi_rel(t, d->name);
     bool within_rel = !isnan(d->rel_tol) && d->rel_diff <= d->rel_tol;
     bool within_abs = !isnan(t->kpi_abs) && d->abs_diff <= t->kpi_abs;

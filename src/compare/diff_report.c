@@ -16,13 +16,13 @@ static void print_tolerances(FILE *to, const dt_golden_tolerances *t)
         fputs("golden tolerances: none stated (the golden trace has no golden table)\n", to);
         return;
     }
-    fprintf(to, "golden tolerances: KPIs relative %.3g (absolute %.3g, %d override%s), positions %.3g m, "
-            "velocities %.3g m/s\n", t->kpi_rel, t->kpi_abs, t->overrides, t->overrides == 1 ? "" : "s",
-            t->position_abs, t->velocity_abs);
+    fprintf(to, "golden tolerances: KPIs relative %.3g (absolute %.3g, %d override%s, %d band%s), "
+            "positions %.3g m, velocities %.3g m/s\n", t->kpi_rel, t->kpi_abs, t->overrides,
+            t->overrides == 1 ? "" : "s", t->bands, t->bands == 1 ? "" : "s", t->position_abs, t->velocity_abs);
     if (t->toolchain[0]) fprintf(to, "golden made with: %s\n", t->toolchain);
 }
 
-static void print_kpi(FILE *to, const dt_kpi_diff *d)
+static void print_kpi(FILE *to, const dt_kpi_diff *d, const dt_golden_tolerances *t)
 {
     const char *mark = d->pass ? "ok" : "BEYOND";
     if (!d->in_run || !d->in_golden) {
@@ -33,7 +33,10 @@ static void print_kpi(FILE *to, const dt_kpi_diff *d)
     char tol[32];
     if (isnan(d->rel_tol)) snprintf(tol, sizeof tol, "-");
     else snprintf(tol, sizeof tol, "%.3g", d->rel_tol);
-    if (d->final)
+    if (d->final && d->band >= 0)
+        fprintf(to, "  %-42s final  golden %.10g, run %.10g; band %.6g +- %.3g  %s\n", d->name, d->golden,
+                d->run, t->band_centre[d->band], t->band_half[d->band], mark);
+    else if (d->final)
         fprintf(to, "  %-42s final  golden %.10g, run %.10g; diff %.3g, rel %.3g (tol %s)  %s\n", d->name,
                 d->golden, d->run, d->abs_diff, d->rel_diff, tol, mark);
     else
@@ -56,7 +59,7 @@ void dt_diff_print(FILE *to, const dt_diff_result *r)
     if (r->missing_from_run) fprintf(to, ", %d missing from the run", r->missing_from_run);
     if (r->missing_from_golden) fprintf(to, ", %d missing from the golden", r->missing_from_golden);
     fputc('\n', to);
-    for (int k = 0; k < r->kpi_count; k++) print_kpi(to, &r->kpis[k]);
+    for (int k = 0; k < r->kpi_count; k++) print_kpi(to, &r->kpis[k], &r->tol);
     if (r->fields_valid) {
         fprintf(to, "fields at step %" PRIu64 " (the last common snapshot, recorded states):\n",
                 r->fields.step_a);

@@ -5,8 +5,9 @@
 ** it; only diff reads it.
 **
 **   golden(name TEXT PRIMARY KEY, value REAL, text TEXT)
-**   kpi_rel_tol, kpi_abs_tol, kpi_rel_tol:<KPI name>, position_abs_tol,
-**   velocity_abs_tol (value); toolchain, command, note (text)
+**   kpi_rel_tol, kpi_abs_tol, kpi_rel_tol:<KPI name>, kpi_band_centre:<KPI>,
+**   kpi_band_half:<KPI>, position_abs_tol, velocity_abs_tol (value);
+**   toolchain, command, note (text)
 */
 #include "demtrace/diff.h"
 
@@ -17,6 +18,19 @@
 #include <string.h>
 
 #define OVERRIDE_PREFIX "kpi_rel_tol:"
+#define CENTRE_PREFIX "kpi_band_centre:"
+#define HALF_PREFIX "kpi_band_half:"
+
+/* The band of `name`, made when it is first named by either of its rows. */
+static int band_slot(dt_golden_tolerances *t, const char *name)
+{
+    int k = dt_golden_kpi_band(t, name);
+    if (k >= 0 || t->bands == DT_GOLDEN_OVERRIDES) return k;
+    k = t->bands++;
+    snprintf(t->band_name[k], DT_NAME_MAX, "%s", name);
+    t->band_centre[k] = t->band_half[k] = NAN;
+    return k;
+}
 
 static int has_table(dt_store *s, bool *out, dt_error *err)
 {
@@ -55,11 +69,24 @@ int dt_golden_read(dt_trace *trace, dt_golden_tolerances *out, dt_error *err)
                  out->overrides < DT_GOLDEN_OVERRIDES) {
             snprintf(out->override_name[out->overrides], DT_NAME_MAX, "%s", name + strlen(OVERRIDE_PREFIX));
             out->override_rel[out->overrides++] = value;
+        } else if (strncmp(name, CENTRE_PREFIX, strlen(CENTRE_PREFIX)) == 0) {
+            int k = band_slot(out, name + strlen(CENTRE_PREFIX));
+            if (k >= 0) out->band_centre[k] = value;
+        } else if (strncmp(name, HALF_PREFIX, strlen(HALF_PREFIX)) == 0) {
+            int k = band_slot(out, name + strlen(HALF_PREFIX));
+            if (k >= 0) out->band_half[k] = value;
         }
         /* other rows (command, note) are for people */
     }
     sqlite3_finalize(st);
     return row < 0 ? -1 : 0;
+}
+
+int dt_golden_kpi_band(const dt_golden_tolerances *t, const char *kpi)
+{
+    for (int k = 0; k < t->bands; k++)
+        if (strcmp(t->band_name[k], kpi) == 0) return k;
+    return -1;
 }
 
 double dt_golden_kpi_rel(const dt_golden_tolerances *t, const char *kpi)

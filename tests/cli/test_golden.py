@@ -208,19 +208,19 @@ def relabel_as_fma_build(path):
 
 
 def test_the_draw_down_tolerances_catch_a_doubled_rolling_limit_and_accept_another_bed(tmp):
-    """The reduced draw-down's tolerances are three standard deviations of
-    its KPIs over ten other generator seeds (golden/spread-D-drawdown-reduced.json).
-    Judged by them as another build: the rolling limit doubled fails (on the
-    settled bed's voidage and bulk density, 3.8 of those deviations), and the
-    same scene from another seed passes (another starting bed: what an FMA
-    build's generator makes)."""
+    """The reduced draw-down's final KPIs are judged, for another build, by
+    bands: the mean +- three standard deviations of each over ten other
+    generator seeds (golden/spread-D-drawdown-reduced.json). The rolling
+    limit doubled fails (the settled bed's voidage and bulk density lie 4.8
+    deviations out), and the same scene from another seed passes (another
+    starting bed: what an FMA build's generator makes)."""
     golden = os.path.join(GOLDEN, "D-drawdown-reduced.db")
     spread = json.load(open(os.path.join(GOLDEN, "spread-D-drawdown-reduced.json")))
-    tolerances = dict(rows(golden, "SELECT name, value FROM golden WHERE name LIKE 'kpi_rel_tol:%'"))
+    table = dict(rows(golden, "SELECT name, value FROM golden WHERE name LIKE 'kpi_band%'"))
     for kpi in ("voidage.before_opening", "bulk_density.before_opening"):
         k = spread["kpis"][kpi]
-        assert abs(tolerances["kpi_rel_tol:" + kpi] - 3 * k["sd"] / abs(k["golden"])) < 1e-3 * tolerances[
-            "kpi_rel_tol:" + kpi], (kpi, tolerances, k)
+        assert table["kpi_band_centre:" + kpi] == k["mean"], (kpi, table, k)
+        assert abs(table["kpi_band_half:" + kpi] - 3 * k["sd"]) < 1e-5 * k["sd"], (kpi, table, k)
     doubled = os.path.join(tmp, "doubled")
     os.mkdir(doubled)
     trace = rerun(golden, doubled, "--set", "interactions[0].rolling_friction=0.2",
@@ -232,6 +232,9 @@ def test_the_draw_down_tolerances_catch_a_doubled_rolling_limit_and_accept_anoth
     for kpi in ("voidage.before_opening", "bulk_density.before_opening"):
         assert re.search(rf"^  {re.escape(kpi)} +final .*BEYOND$", out, re.M), out
     report(f"rolling limit doubled: {verdict}")
+    for line in out.splitlines():
+        if line.endswith("BEYOND"):
+            report("  " + line.strip())
     other = os.path.join(tmp, "other")
     os.mkdir(other)
     seed = spread["variants"][0].split("=")[1]
