@@ -93,24 +93,31 @@ def objects(build):
                 yield m.group(1), os.path.join(sub, name)
 
 
-def nm(path, flags):
-    out = subprocess.run(["nm", *flags, path], capture_output=True, text=True, check=True).stdout
-    return [line.split()[-1] for line in out.splitlines() if line.strip()]
+def nm(paths, flags):
+    """{object path: [symbol, ...]} for one nm call over every object."""
+    out = subprocess.run(["nm", "-A", *flags, *paths], capture_output=True, text=True, check=True).stdout
+    symbols = {path: [] for path in paths}
+    for line in out.splitlines():
+        # "path.o:[address] type symbol"
+        path, _, rest = line.partition(".o:")
+        if rest.strip():
+            symbols.setdefault(path + ".o", []).append(rest.split()[-1])
+    return symbols
 
 
 def check_symbols(build, violations):
-    defined, used = {}, []
-    seen = set()
+    folders = {}
     for folder, path in objects(build):
-        key = os.path.basename(path)
-        if key in seen:   # the library's and a test's copy of one object
-            continue
-        seen.add(key)
-        for symbol in nm(path, ["--defined-only", "--extern-only"]):
-            defined[symbol] = folder
-        used.append((folder, path, nm(path, ["--undefined-only"])))
+        if os.path.basename(path) not in {os.path.basename(p) for p in folders}:  # one copy of each object
+            folders[path] = folder
+    paths = sorted(folders)
+    defined = {}
+    for path, symbols in nm(paths, ["--defined-only", "--extern-only"]).items():
+        for symbol in symbols:
+            defined[symbol] = folders[path]
     checked = 0
-    for folder, path, symbols in used:
+    for path, symbols in nm(paths, ["--undefined-only"]).items():
+        folder = folders[path]
         for symbol in symbols:
             owner = defined.get(symbol)
             if owner is None:

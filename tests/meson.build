@@ -9,7 +9,7 @@ test_env = ['DEMTRACE=' + demtrace_exe.full_path(),
 # below it (includes and the library objects' symbols).
 test('layers', find_program('/usr/bin/python3'),
      args : [files('../scripts/check_layers.py'), meson.project_build_root()],
-     suite : 'unit', depends : libdemtrace)
+     suite : 'unit', depends : libdemtrace, timeout : 300)
 subdir('unit')
 subdir('cli')
 subdir('fuzz')
