@@ -24,8 +24,12 @@
 /* The tangential stiffness k_t = s 8 G* sqrt(R* delta) of a pair, from
 ** root = sqrt(R* delta); s is EEPA's k_sf, else 1. Shared with the
 ** tangential spring probe (kpi/probes.c), which turns a liggghts
-** displacement history into its force. */
-static inline double dt_tangential_stiffness(const dt_pair_params *pp, double root, bool is_eepa)
+** displacement history into its force. Always inlined, like every helper
+** of the law: a plain inline function reaches the law's AVX2 and AVX-512
+** clones (engine/vector_clones.h, another target) only in the late
+** inliner, after the passes the vectoriser depends on, and the law's loop
+** stayed scalar. */
+__attribute__((always_inline)) static inline double dt_tangential_stiffness(const dt_pair_params *pp, double root, bool is_eepa)
 {
     return (is_eepa ? pp->eepa_ksf : 1.0) * 8.0 * pp->g_star * root;
 }
