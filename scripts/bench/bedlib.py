@@ -13,7 +13,7 @@ import subprocess
 import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace"))
+DEMTRACE = os.path.abspath(os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace")))
 WORK = os.environ.get("DT_BENCH_DIR", os.path.join(ROOT, "out", "bench"))
 SETTLE_STEPS = 15000
 # steps per timed run and runs per configuration, for every bench script
@@ -89,3 +89,38 @@ def live_contacts_per_particle(db):
 
 def now():
     return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+
+
+# The flowing bed: the settled bed discharging through a slot 0.1 m wide
+# across the middle of the floor (the draw-down's opening), falling onto a
+# catch floor 0.5 m below. The discharge is run for FLOW_WARMUP steps once
+# (0.2 s: the flow through the slot is established, the catch floor not yet
+# reached), with a snapshot there; the benchmarks replay STEPS steps from
+# that snapshot (`demtrace replay`, which re-executes and checks every
+# state hash: the cost of a traced step without the SQLite writes).
+FLOW_WARMUP = 10000
+
+
+def flowing_trace(steps):
+    """The discharge's trace with a snapshot at FLOW_WARMUP and the hashes
+    of `steps` steps after it; returns (trace, first step, last step)."""
+    settled_scene(steps)
+    scene = json.load(open(os.path.join(ROOT, "scenes", "bench-bed.json")))
+    scene["name"] = "bench-bed-flowing"
+    scene["particles"] = {"file": "settled.csv", "material": "pellet"}
+    scene["duration"] = (FLOW_WARMUP + steps) * 2e-5
+    floor = {"type": "rectangle", "normal": [0, 0, 1], "axis_u": [1, 0, 0], "half_u": 0.1, "half_v": 0.1,
+             "material": "geometry"}
+    scene["walls"] = [dict(floor, name="floor_left", center=[0.1, 0.1, 0]),
+                      dict(floor, name="floor_right", center=[0.4, 0.1, 0]),
+                      {"name": "catch", "type": "plane", "point": [0, 0, -0.5], "normal": [0, 0, 1],
+                       "material": "geometry"}] + [w for w in scene["walls"] if w["name"] != "floor"]
+    path = os.path.join(WORK, f"bed-flowing-{steps}.json")
+    trace = os.path.join(WORK, f"bed-flowing-{steps}.db")
+    if not os.path.exists(trace):
+        json.dump(scene, open(path, "w"), indent=1)
+        print(f"running the discharge once ({FLOW_WARMUP + steps} steps) ...", flush=True)
+        demtrace("run", path, "--threads", "2", "--trace", trace + ".partial", "--force",
+                 "--snapshot-every", str(FLOW_WARMUP), "--quiet")
+        os.replace(trace + ".partial", trace)
+    return trace, FLOW_WARMUP, FLOW_WARMUP + steps

@@ -27,9 +27,10 @@ int dt_contact_list_reserve(dt_contact_list *list, int capacity, bool rolling,
     rc |= grow((void **)&list->i, sizeof(int32_t), old, capacity);
     rc |= grow((void **)&list->j, sizeof(int32_t), old, capacity);
     rc |= grow((void **)&list->touching, sizeof(uint8_t), old, capacity);
-    rc |= grow((void **)&list->force, 3 * sizeof(double), old, capacity);
-    rc |= grow((void **)&list->torque_i, 3 * sizeof(double), old, capacity);
-    if (two_sided) rc |= grow((void **)&list->torque_j, 3 * sizeof(double), old, capacity);
+    if (!two_sided) {
+        rc |= grow((void **)&list->force, 3 * sizeof(double), old, capacity);
+        rc |= grow((void **)&list->torque_i, 3 * sizeof(double), old, capacity);
+    }
     rc |= grow((void **)&list->overlap, sizeof(double), old, capacity);
     rc |= grow((void **)&list->fn_elastic, sizeof(double), old, capacity);
     rc |= grow((void **)&list->fn_total, sizeof(double), old, capacity);
@@ -44,7 +45,7 @@ int dt_contact_list_reserve(dt_contact_list *list, int capacity, bool rolling,
 void dt_contact_list_free(dt_contact_list *list)
 {
     free(list->i); free(list->j); free(list->start); free(list->touching);
-    free(list->force); free(list->torque_i); free(list->torque_j);
+    free(list->force); free(list->torque_i);
     free(list->overlap); free(list->fn_elastic); free(list->fn_total);
     free(list->spring); free(list->rolling); free(list->eepa);
     memset(list, 0, sizeof *list);
@@ -53,9 +54,10 @@ void dt_contact_list_free(dt_contact_list *list)
 void dt_contact_clear(dt_contact_list *list, int k)
 {
     list->touching[k] = 0;
-    memset(&list->force[3 * k], 0, 3 * sizeof(double));
-    memset(&list->torque_i[3 * k], 0, 3 * sizeof(double));
-    if (list->torque_j) memset(&list->torque_j[3 * k], 0, 3 * sizeof(double));
+    if (list->force) {
+        memset(&list->force[3 * k], 0, 3 * sizeof(double));
+        memset(&list->torque_i[3 * k], 0, 3 * sizeof(double));
+    }
     list->overlap[k] = 0;
     list->fn_elastic[k] = 0;
     list->fn_total[k] = 0;
@@ -68,10 +70,10 @@ void dt_contact_copy(dt_contact_list *dst, int to, const dt_contact_list *src,
                      int from)
 {
     dst->touching[to] = src->touching[from];
-    memcpy(&dst->force[3 * to], &src->force[3 * from], 3 * sizeof(double));
-    memcpy(&dst->torque_i[3 * to], &src->torque_i[3 * from], 3 * sizeof(double));
-    if (dst->torque_j)
-        memcpy(&dst->torque_j[3 * to], &src->torque_j[3 * from], 3 * sizeof(double));
+    if (dst->force) {
+        memcpy(&dst->force[3 * to], &src->force[3 * from], 3 * sizeof(double));
+        memcpy(&dst->torque_i[3 * to], &src->torque_i[3 * from], 3 * sizeof(double));
+    }
     dst->overlap[to] = src->overlap[from];
     dst->fn_elastic[to] = src->fn_elastic[from];
     dst->fn_total[to] = src->fn_total[from];

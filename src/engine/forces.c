@@ -31,8 +31,11 @@
 ** never on a sum, so evaluating contacts ahead of the sums changes no bit.
 ** Touching contacts are gathered into the lanes of a batch
 ** (engine/contact_batch.h), the pair geometry and the contact law run as
-** vector loops over the lanes, and the results go into the contacts'
-** slots and history; the sums then read the slots.
+** vector loops over the lanes, and the updated history goes back into the
+** contacts. A particle pair's force and torques are copied from the lanes,
+** a column at a time, into the worker's results in evaluation order (the
+** block's live list, or its outgoing list), and the sums read them there;
+** a wall contact's go into its slots, which the sums read.
 **
 ** Non-deterministic mode: workers own contiguous ranges of pairs (and of
 ** particles for the wall contacts), evaluate them in batches the same way
@@ -59,6 +62,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 /* Accumulation into the particle: atomic when several workers may add to
@@ -78,20 +82,53 @@ __attribute__((always_inline)) static inline void add_to_particle(dt_particles *
     p->tx[k] += t[0]; p->ty[k] += t[1]; p->tz[k] += t[2];
 }
 
-/* Pair k's share of j: minus the force on i, and the torque on j. */
-__attribute__((always_inline)) static inline void add_pair_to_j(dt_particles *p, const dt_contact_list *pp, int k, bool atomic)
+/* The results of the particle pairs a pass evaluated, by position in
+** evaluation order: nine columns of a worker's buffer (force on i, torque
+** on i, torque on j). */
+typedef struct pair_results {
+    double *fx, *fy, *fz, *tix, *tiy, *tiz, *tjx, *tjy, *tjz;
+} pair_results;
+
+/* The columns of a results buffer (none before its first reserve). */
+static pair_results results_columns(const dt_bytes *buffer)
 {
-    const double *f = &pp->force[3 * k];
-    double minus_f[3] = {-f[0], -f[1], -f[2]};
-    add_to_particle(p, pp->j[k], minus_f, &pp->torque_j[3 * k], atomic);
+    double *d = (double *)buffer->data;
+    if (!d) return (pair_results){0};
+    size_t n = buffer->capacity / (9 * sizeof(double));
+    return (pair_results){d, d + n, d + 2 * n, d + 3 * n, d + 4 * n, d + 5 * n, d + 6 * n, d + 7 * n, d + 8 * n};
 }
 
-__attribute__((always_inline)) static inline void add_contact_to_i(dt_particles *p, const dt_contact_list *list, int k, bool atomic)
+/* Room in `buffer` for `count` pairs' results, and their columns; when it
+** cannot grow the worker is marked failed (the evaluation returns -1). A
+** reserve may move the columns: only between passes, never while they
+** hold results still to be summed. */
+static bool reserve_results(dt_force_work *work, dt_bytes *buffer, int count, pair_results *r)
 {
-    add_to_particle(p, list->i[k], &list->force[3 * k], &list->torque_i[3 * k], atomic);
+    if (dt_bytes_reserve(buffer, 9 * sizeof(double) * (size_t)count)) {
+        work->failed = true;
+        return false;
+    }
+    *r = results_columns(buffer);
+    return true;
 }
 
-/* Contact k's force and torque on i added to i's running sum. */
+/* Result c's share of j: minus the force on i, and the torque on j. */
+__attribute__((always_inline)) static inline void add_result_to_j(dt_particles *p, int j, const pair_results *r,
+                                                                  int c, bool atomic)
+{
+    double minus_f[3] = {-r->fx[c], -r->fy[c], -r->fz[c]};
+    double t[3] = {r->tjx[c], r->tjy[c], r->tjz[c]};
+    add_to_particle(p, j, minus_f, t, atomic);
+}
+
+/* Result c's force and torque on i added to i's running sum. */
+__attribute__((always_inline)) static inline void add_result(double f[3], double t[3], const pair_results *r, int c)
+{
+    f[0] += r->fx[c]; f[1] += r->fy[c]; f[2] += r->fz[c];
+    t[0] += r->tix[c]; t[1] += r->tiy[c]; t[2] += r->tiz[c];
+}
+
+/* Wall contact k's force and torque on i added to i's running sum. */
 __attribute__((always_inline)) static inline void add_slot(double f[3], double t[3], const dt_contact_list *list, int k)
 {
     const double *fk = &list->force[3 * k], *tk = &list->torque_i[3 * k];
@@ -111,10 +148,13 @@ void dt_gravity_only_range(dt_world *world, int begin, int end)
 }
 
 /* One worker's evaluation: its two batches (particle pairs, wall contacts),
-** the law they run, and what it writes besides the slots. */
+** the law they run, where the pairs' results go, and what it writes
+** besides the slots. */
 typedef struct force_output {
     dt_contact_batch *pairs, *walls;
     dt_batch_law law;
+    pair_results results;    /* the pass's pairs' results ... */
+    int evaluated;           /* ... of which this many are in */
     double slides, clamps;   /* counts (exact in a double), summed from the lanes' 0 and 1 */
     unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
 } force_output;
@@ -232,45 +272,68 @@ __attribute__((always_inline)) static inline void collect_wall(dt_world *world, 
     gather_history(b, l, pw, k, rolling);
 }
 
-/* The law over a batch, its results into the contacts' slots and history;
-** the batch is then empty. */
+/* The law over a batch, the updated history into its contacts (and its
+** counts into `out`). The list's arrays are read into locals first: the
+** store to `touching`, a byte, might otherwise alias every pointer and
+** make the compiler reload them for each contact. */
 __attribute__((always_inline)) static inline void evaluate_batch(const dt_world *world, dt_contact_list *list,
                                                                  dt_contact_batch *b, const bool rolling,
                                                                  force_output *out)
 {
-    if (b->count == 0) return;
     out->law(world, list, b);
+    uint8_t *touching = list->touching;
+    double *spring = list->spring, *moment = list->rolling;
+    double *overlap = list->overlap, *fn_elastic = list->fn_elastic, *fn_total = list->fn_total;
+    double slides = out->slides, clamps = out->clamps;
     for (int l = 0; l < b->count; l++) {
         int k = b->contact[l];
-        out->slides += b->slides[l];
-        out->clamps += b->clamps[l];
-        double *f = &list->force[3 * k], *ti = &list->torque_i[3 * k], *s = &list->spring[3 * k];
-        f[0] = b->fx[l]; f[1] = b->fy[l]; f[2] = b->fz[l];
-        ti[0] = b->tix[l]; ti[1] = b->tiy[l]; ti[2] = b->tiz[l];
-        if (list->torque_j) {
-            double *tj = &list->torque_j[3 * k];
-            tj[0] = b->tjx[l]; tj[1] = b->tjy[l]; tj[2] = b->tjz[l];
-        }
+        slides += b->slides[l];
+        clamps += b->clamps[l];
+        double *s = &spring[3 * k];
         s[0] = b->sx[l]; s[1] = b->sy[l]; s[2] = b->sz[l];
         if (rolling) {
-            double *m = &list->rolling[3 * k];
+            double *m = &moment[3 * k];
             m[0] = b->rx[l]; m[1] = b->ry[l]; m[2] = b->rz[l];
         }
-        list->touching[k] = 1;
-        list->overlap[k] = b->overlap[l];
-        list->fn_elastic[k] = b->fn_elastic[l];
-        list->fn_total[k] = b->fn_total[l];
+        touching[k] = 1;
+        overlap[k] = b->overlap[l];
+        fn_elastic[k] = b->fn_elastic[l];
+        fn_total[k] = b->fn_total[l];
     }
-    b->count = 0;
+    out->slides = slides;
+    out->clamps = clamps;
 }
 
-/* Evaluate the collected particle pairs (after their geometry) and wall contacts. */
+/* Evaluate the collected particle pairs (their geometry, the law, their
+** results copied into out->results) and wall contacts (their results into
+** their slots); the batches are then empty. */
 __attribute__((always_inline)) static inline void evaluate_batches(dt_world *world, const bool rolling,
                                                                    force_output *out)
 {
-    if (out->pairs->count) dt_batch_pair_geometry(out->pairs);
-    evaluate_batch(world, &world->pp, out->pairs, rolling, out);
-    evaluate_batch(world, &world->pw, out->walls, rolling, out);
+    dt_contact_batch *b = out->pairs;
+    if (b->count) {
+        dt_batch_pair_geometry(b);
+        evaluate_batch(world, &world->pp, b, rolling, out);
+        const pair_results *r = &out->results;
+        size_t n = sizeof(double) * (size_t)b->count;
+        int at = out->evaluated;
+        memcpy(&r->fx[at], b->fx, n); memcpy(&r->fy[at], b->fy, n); memcpy(&r->fz[at], b->fz, n);
+        memcpy(&r->tix[at], b->tix, n); memcpy(&r->tiy[at], b->tiy, n); memcpy(&r->tiz[at], b->tiz, n);
+        memcpy(&r->tjx[at], b->tjx, n); memcpy(&r->tjy[at], b->tjy, n); memcpy(&r->tjz[at], b->tjz, n);
+        out->evaluated += b->count;
+        b->count = 0;
+    }
+    b = out->walls;
+    if (b->count) {
+        dt_contact_list *pw = &world->pw;
+        evaluate_batch(world, pw, b, rolling, out);
+        for (int l = 0; l < b->count; l++) {
+            double *f = &pw->force[3 * b->contact[l]], *t = &pw->torque_i[3 * b->contact[l]];
+            f[0] = b->fx[l]; f[1] = b->fy[l]; f[2] = b->fz[l];
+            t[0] = b->tix[l]; t[1] = b->tiy[l]; t[2] = b->tiz[l];
+        }
+        b->count = 0;
+    }
 }
 
 /* Split the rows among the workers: worker w ends at the first row whose
@@ -341,37 +404,51 @@ __attribute__((always_inline)) static inline void collect_wall_room(dt_world *wo
     collect_wall(world, a, k, rolling, out->walls);
 }
 
-/* Deterministic phase A: worker w's outgoing pairs into their slots, and
-** their indices, in list order, into its outgoing list. */
+/* Deterministic phase A: worker w's touching outgoing pairs evaluated,
+** their indices, in list order, into its outgoing list and their results
+** into its outgoing results, by the same position. */
 __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
                                                                  dt_force_work *work, const bool rolling,
                                                                  force_output *out)
 {
     const dt_contact_list *pp = &world->pp;
     int32_t *outgoing = (int32_t *)work->outgoing.data;
-    work->outgoing_count = 0;
+    int count = 0;
     for (int i = begin; i < end; i++) {
-        int k = pp->start[i + 1] - 1;
-        if (k < pp->start[i] || pp->j[k] < end) continue;
+        int row_start = pp->start[i], k = pp->start[i + 1];
+        if (k == row_start || pp->j[k - 1] < end) continue;
+        while (k > row_start && pp->j[k - 1] >= end) k--;
         row_particle a = load_row_particle(world, i);
-        for (; k >= pp->start[i] && pp->j[k] >= end; k--) {
-            if (pair_touches(world, &a, k)) gather_pair_room(world, &a, k, rolling, out);
-            outgoing[work->outgoing_count++] = k;
+        for (; k < pp->start[i + 1]; k++) {
+            if (!pair_touches(world, &a, k)) continue;
+            gather_pair_room(world, &a, k, rolling, out);
+            outgoing[count++] = k;
         }
     }
     evaluate_batches(world, rolling, out);
+    work->outgoing_count = count;
 }
 
-/* Deterministic phase B, rows [first, last) once their contacts are in their
-** slots: each particle's sum in the canonical order (the top of the file).
-** live: the block's touching inner pairs, in list order. */
-__attribute__((always_inline)) static inline void sum_rows(dt_world *world, int first, int last, int end,
+/* The worker's touching outgoing pairs and their results (phase A), and
+** how many of them phase B has summed. */
+typedef struct outgoing_cursor {
+    const int32_t *pairs;
+    pair_results results;
+    int count, next;
+} outgoing_cursor;
+
+/* Deterministic phase B, rows [first, last) once their contacts are
+** evaluated: each particle's sum in the canonical order (the top of the
+** file). live: the block's touching inner pairs, in list order, whose
+** results are out->results by the same position. */
+__attribute__((always_inline)) static inline void sum_rows(dt_world *world, int first, int last,
                                                            const int32_t *live, int live_count,
-                                                           const bool eepa, const bool rolling,
-                                                           force_output *out)
+                                                           outgoing_cursor *own, const bool eepa,
+                                                           const bool rolling, force_output *out)
 {
     dt_particles *p = &world->particles;
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    const pair_results *r = &out->results;
     unsigned char *pair_record = out->pair_record, *wall_record = out->wall_record;
     int c = 0;
     for (int i = first; i < last; i++) {
@@ -380,17 +457,15 @@ __attribute__((always_inline)) static inline void sum_rows(dt_world *world, int 
         double f[3] = {p->fx[i], p->fy[i], p->fz[i]}, t[3] = {p->tx[i], p->ty[i], p->tz[i]};
         for (; c < live_count && pp->i[live[c]] == i; c++) {
             int k = live[c];
-            add_slot(f, t, pp, k);
-            add_pair_to_j(p, pp, k, false);
+            add_result(f, t, r, c);
+            add_result_to_j(p, pp->j[k], r, c, false);
             if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
         }
-        /* then the outgoing pairs, the row's tail (j >= end), evaluated in phase A */
-        int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end;
-        while (k > row_start && pp->j[k - 1] >= end) k--;
-        for (; k < row_end; k++) {
-            if (!pp->touching[k]) continue;
-            add_slot(f, t, pp, k);
-            if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
+        /* then the touching outgoing pairs, the row's tail (j >= end), evaluated in phase A */
+        for (; own->next < own->count && pp->i[own->pairs[own->next]] == i; own->next++) {
+            add_result(f, t, &own->results, own->next);
+            if (pair_record)
+                pair_record = dt_contact_record_put(pp, own->pairs[own->next], 0, rolling, eepa, pair_record);
         }
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
             if (!pw->touching[k]) continue;
@@ -416,18 +491,28 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
 {
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    dt_force_work *work = &world->force_work[worker];
     dt_gravity_only_range(world, begin, end);
     for (int u = 0; u < worker; u++) {
         const dt_force_work *earlier = &world->force_work[u];
         const int32_t *outgoing = (const int32_t *)earlier->outgoing.data;
+        pair_results r = results_columns(&earlier->outgoing_results);
         for (int o = 0; o < earlier->outgoing_count; o++) {
-            int k = outgoing[o];
-            if (pp->j[k] >= begin && pp->j[k] < end && pp->touching[k]) add_pair_to_j(p, pp, k, false);
+            int j = pp->j[outgoing[o]];
+            if (j >= begin && j < end) add_result_to_j(p, j, &r, o, false);
         }
     }
-    int32_t *live = (int32_t *)world->force_work[worker].live.data;
+    outgoing_cursor own = {(const int32_t *)work->outgoing.data, results_columns(&work->outgoing_results),
+                           work->outgoing_count, 0};
+    int32_t *live = (int32_t *)work->live.data;
     int row = begin;
     while (row < end) {
+        /* room for the block's results: its first row's pairs and a batch
+        ** (later rows join only while the batch has room for them) */
+        if (!reserve_results(work, &work->results, pp->start[row + 1] - pp->start[row] + DT_BATCH_LANES,
+                             &out->results))
+            return;
+        out->evaluated = 0;
         int first = row, live_count = 0;
         do {
             /* the row's touching inner pairs onto the live list, without a
@@ -445,7 +530,7 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
         } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
                  out->walls->count + (pw->start[row + 1] - pw->start[row]) <= DT_BATCH_LANES);
         evaluate_batches(world, rolling, out);
-        sum_rows(world, first, row, end, live, live_count, eepa, rolling, out);
+        sum_rows(world, first, row, live, live_count, &own, eepa, rolling, out);
     }
 }
 
@@ -458,16 +543,19 @@ __attribute__((always_inline)) static inline void evaluate_and_add_atomically(dt
     dt_contact_list *pp = &world->pp, *pw = &world->pw;
     dt_contact_batch *pairs = out->pairs, *walls = out->walls;
     int pair_count = pairs->count, wall_count = walls->count;
+    const pair_results *r = &out->results;
+    out->evaluated = 0;
     evaluate_batches(world, rolling, out);
     for (int l = 0; l < pair_count; l++) {
         int k = pairs->contact[l];
-        add_contact_to_i(p, pp, k, true);
-        add_pair_to_j(p, pp, k, true);
+        double f[3] = {r->fx[l], r->fy[l], r->fz[l]}, t[3] = {r->tix[l], r->tiy[l], r->tiz[l]};
+        add_to_particle(p, pp->i[k], f, t, true);
+        add_result_to_j(p, pp->j[k], r, l, true);
         if (out->pair_record) out->pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, out->pair_record);
     }
     for (int l = 0; l < wall_count; l++) {
         int k = walls->contact[l];
-        add_contact_to_i(p, pw, k, true);
+        add_to_particle(p, pw->i[k], &pw->force[3 * k], &pw->torque_i[3 * k], true);
         if (out->wall_record)
             out->wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, out->wall_record);
     }
@@ -543,7 +631,11 @@ typedef struct force_kernels {
         (void)records;                                                                              \
         (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
-        if (!reserve_pair_indices(world, work, &work->outgoing)) return;                            \
+        int pairs = world->pp.start[work->end_row] - world->pp.start[work->first_row];              \
+        work->outgoing_count = 0;                                                                   \
+        if (!reserve_pair_indices(world, work, &work->outgoing) ||                                  \
+            !reserve_results(work, &work->outgoing_results, pairs, &out->results))                  \
+            return;                                                                                 \
         outgoing_pairs(world, work->first_row, work->end_row, work, rolling, out);                  \
     }                                                                                               \
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
@@ -567,6 +659,9 @@ typedef struct force_kernels {
         dt_pool_range(world->particles.count, worker, workers, &begin, &end);                       \
         start_records(records, dt_contact_record_bytes(rolling, eepa), pairs_end - pairs_begin,     \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
+        if (!reserve_results(&world->force_work[worker], &world->force_work[worker].results,       \
+                             DT_BATCH_LANES, &out->results))                                        \
+            return;                                                                                 \
         schedule_order(world, pairs_begin, pairs_end, begin, end, eepa, rolling, out);              \
         finish_records(records, out);                                                               \
     }
@@ -603,7 +698,7 @@ static void run_phase(void *context, int worker, int workers)
     force_task *task = context;
     dt_world *world = task->world;
     dt_contact_batch *batches = world->force_work[worker].batches;
-    force_output out = {&batches[0], &batches[1], task->law, 0, 0, NULL, NULL};
+    force_output out = {.pairs = &batches[0], .walls = &batches[1], .law = task->law};
     double started = task->timed ? seconds_now() : 0.0;
     task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
     if (task->timed) world->force_work[worker].seconds = seconds_now() - started;

@@ -265,7 +265,9 @@ void dt_world_destroy(dt_world *world)
     if (world->force_work)
         for (int w = 0; w < world->options.threads; w++) {
             dt_bytes_free(&world->force_work[w].outgoing);
+            dt_bytes_free(&world->force_work[w].outgoing_results);
             dt_bytes_free(&world->force_work[w].live);
+            dt_bytes_free(&world->force_work[w].results);
             free(world->force_work[w].batches);
         }
     free(world->force_work);

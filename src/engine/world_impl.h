@@ -53,16 +53,19 @@ typedef struct dt_contact_records {
 #define DT_NO_RECORDS UINT64_MAX
 
 /* One worker's share of the deterministic force phases (forces.c): its
-** rows, its list of outgoing pairs (pairs of its rows whose j belongs to a
-** later worker, in list order), and what balances the shares. */
+** rows, its list of touching outgoing pairs (pairs of its rows whose j
+** belongs to a later worker, in list order) and their results, its
+** scratch, and what balances the shares. */
 typedef struct dt_force_work {
     int first_row, end_row;    /* rows [first_row, end_row) */
     double share_end;          /* fraction of the listed pairs before end_row's target */
     double seconds;            /* wall time of its last owned-rows phase */
     double ideal_end;          /* scratch of the rebalancing */
-    dt_bytes outgoing;         /* int32_t pair indices */
+    dt_bytes outgoing;         /* int32_t indices of its touching outgoing pairs */
     int outgoing_count;
+    dt_bytes outgoing_results; /* their results, by position in `outgoing` (forces.c) */
     dt_bytes live;             /* int32_t: a block's touching inner pairs (forces.c) */
+    dt_bytes results;          /* their results, by position in `live` (forces.c) */
     bool failed;               /* out of memory */
     struct dt_contact_batch *batches;  /* [2]: particle pairs, wall contacts (forces.c) */
 } dt_force_work;

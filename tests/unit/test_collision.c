@@ -55,12 +55,14 @@ static int run_collision(const collision_setup *setup, collision_result *out)
             const double *S = &w->pp.spring[0];
             double mag = sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
             if (mag > out->peak_tangential) out->peak_tangential = mag;
-            /* F_t = slot force + F_n n, n the unit vector from 0 to 1 */
+            /* F_t = the force on sphere 0 (its only term: no gravity, no
+            ** walls) + F_n n, n the unit vector from 0 to 1 */
             const dt_particles *p = &w->particles;
             double n[3] = {p->px[1] - p->px[0], p->py[1] - p->py[0], p->pz[1] - p->pz[0]};
             double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), ft2 = 0.0;
+            double f0[3] = {p->fx[0], p->fy[0], p->fz[0]};
             for (int c = 0; c < 3; c++) {
-                double ft = w->pp.force[c] + w->pp.fn_total[0] * n[c] / len;
+                double ft = f0[c] + w->pp.fn_total[0] * n[c] / len;
                 ft2 += ft * ft;
             }
             double use = sqrt(ft2) / (setup->friction * fabs(w->pp.fn_total[0]));

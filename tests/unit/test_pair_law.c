@@ -207,15 +207,21 @@ static void pair_close(dt_world *w, dt_scene *s)
     dt_scene_free(s);
 }
 
+/* The engine's result after one step: the pair's slots and history, and
+** its force and torques as the particles' totals (a pair has no force slot;
+** without gravity each total is that one contact's term). */
 static void slot_of(const dt_world *w, law_result *out)
 {
     const dt_contact_list *pp = &w->pp;
+    const dt_particles *p = &w->particles;
     out->fn_elastic = pp->fn_elastic[0];
     out->fn_total = pp->fn_total[0];
+    double f[3] = {p->fx[0], p->fy[0], p->fz[0]};
+    double t_i[3] = {p->tx[0], p->ty[0], p->tz[0]}, t_j[3] = {p->tx[1], p->ty[1], p->tz[1]};
     for (int c = 0; c < 3; c++) {
-        out->force_i[c] = pp->force[c];
-        out->torque_i[c] = pp->torque_i[c];
-        out->torque_j[c] = pp->torque_j[c];
+        out->force_i[c] = f[c];
+        out->torque_i[c] = t_i[c];
+        out->torque_j[c] = t_j[c];
         out->spring[c] = pp->spring[c];
         out->rolling[c] = pp->rolling[c];
     }
