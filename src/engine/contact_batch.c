@@ -40,15 +40,20 @@ DT_VECTOR_CLONES void dt_batch_pair_geometry(dt_contact_batch *b)
     }
 }
 
-/* The law in every lane, for constant (convention, eepa, rolling). */
+/* The law in every lane, for constant (convention, eepa, rolling).
+** uniform: every lane has lane 0's material pair, whose parameters are
+** then loaded once instead of gathered per lane from the table (a gather
+** is a scalar load per lane and field: 1.0 M of the settled bench bed's
+** 16.4 M instructions per step, callgrind). */
 __attribute__((always_inline)) static inline void batch_law(const dt_world *world, dt_contact_list *list,
                                                             dt_contact_batch *restrict b,
                                                             const dt_convention_rules *rules, const bool eepa,
-                                                            const bool rolling)
+                                                            const bool rolling, const bool uniform)
 {
     /* restrict: the pair table and the batch never overlap, which the
     ** vectoriser must know to gather from the table */
     const dt_pair_params *restrict params = world->params;
+    const dt_pair_params *restrict shared = &params[b->params[0]];
     const double dt = world->dt;
     for (int l = 0; l < b->count; l++) {
         dt_contact_geometry g = {
@@ -62,7 +67,7 @@ __attribute__((always_inline)) static inline void batch_law(const dt_world *worl
         if (rolling) { moment[0] = b->rx[l]; moment[1] = b->ry[l]; moment[2] = b->rz[l]; }
         dt_contact_memory mem = {spring, moment, eepa ? &list->eepa[b->contact[l]] : NULL};
         dt_contact_result r;
-        dt_contact_law(&params[b->params[l]], rules, &g, mem, dt, eepa, rolling, &r);
+        dt_contact_law(uniform ? shared : &params[b->params[l]], rules, &g, mem, dt, eepa, rolling, &r);
         double n_ft[3];
         dt_cross3(g.n, r.f_t, n_ft);
         double arm_i = b->arm_i[l], arm_j = b->arm_j[l];
@@ -84,11 +89,23 @@ __attribute__((always_inline)) static inline void batch_law(const dt_world *worl
     }
 }
 
+/* Whether every lane has lane 0's material pair (a bed of one material
+** against one wall material: every batch). */
+__attribute__((always_inline)) static inline bool one_pair(const dt_contact_batch *b)
+{
+    int32_t first = b->params[0], differ = 0;
+    for (int l = 1; l < b->count; l++) differ |= b->params[l] ^ first;
+    return differ == 0;
+}
+
 #define DT_BATCH_LAW(name, convention, eepa, rolling)                                           \
     DT_VECTOR_CLONES static void name(const dt_world *world, dt_contact_list *list,             \
                                       dt_contact_batch *batch)                                  \
     {                                                                                           \
-        batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling);         \
+        if (one_pair(batch))                                                                    \
+            batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling, true); \
+        else                                                                                    \
+            batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling, false); \
     }
 /* The four (eepa, rolling) kernels of one convention, and their table row. */
 #define DT_BATCH_LAWS(tag, convention)                                                          \

@@ -54,8 +54,9 @@ typedef struct dt_contact_batch {
 /* A particle pair's geometry from its raw inputs, in every lane. */
 void dt_batch_pair_geometry(dt_contact_batch *batch);
 
-/* The contact law in every lane: results and updated history into the
-** lanes; the EEPA history (list->eepa of the lane's contact) in place. */
+/* The contact law in every lane of a batch of at least one: results and
+** updated history into the lanes; the EEPA history (list->eepa of the
+** lane's contact) in place. */
 typedef void (*dt_batch_law)(const dt_world *world, dt_contact_list *list, dt_contact_batch *batch);
 
 /* The law for a world's convention and (eepa, rolling) combination. */

@@ -2,9 +2,11 @@
 ** The vectorised contact law (engine/contact_batch.c) against the scalar
 ** law it is written from (models/contact_law.h), bit for bit.
 **
-** A batch of 32 lanes runs in the loop's vector body; one lane at a time
-** runs its scalar remainder; 7 lanes run a vector body and a remainder of
-** another width. Each must give exactly the bits of dt_contact_law called
+** A full batch runs in the loop's vector body; one lane at a time runs
+** its scalar remainder; 7 lanes run a vector body and a remainder of
+** another width. Every other round gives all lanes one material pair, so
+** that the law's path for a batch of one pair (parameters loaded once) is
+** held to the same bits as its path that gathers them per lane. Each must give exactly the bits of dt_contact_law called
 ** on the lane here, in this file's own scalar build, for every convention,
 ** with and without rolling resistance, on lanes chosen to take every
 ** select both ways (sliding and sticking, clamped and not, a zero spring, a
@@ -197,6 +199,8 @@ static void batch_equals_scalar_law(void)
             for (int round = 0; round < 40; round++) {
                 memset(&in_lanes, 0, sizeof in_lanes);
                 for (int l = 0; l < DT_BATCH_LANES; l++) fill_lane(&in_lanes, l, &state);
+                if (round % 2)
+                    for (int l = 0; l < DT_BATCH_LANES; l++) in_lanes.params[l] = round / 2 % PAIRS;
                 for (int l = 0; l < DT_BATCH_LANES; l++) scalar_lane(&world, rules, rolling, &in_lanes, l, &reference);
                 /* all lanes at once, one at a time, and in sevens */
                 const int widths[] = {DT_BATCH_LANES, 1, 7};
