@@ -191,20 +191,43 @@ __attribute__((always_inline)) static inline row_particle load_row_particle(cons
     return r;
 }
 
-/* Whether particle pair k of row `a` touches; a pair that stopped touching
-** has its slots cleared (a rarely taken branch). Written so that a NaN
+/* Whether the partner j of row `a` touches it. Written so that a NaN
 ** distance counts as apart: a non-finite particle must not spread into its
 ** partners before the check names it. */
-__attribute__((always_inline)) static inline bool pair_touches(dt_world *world, const row_particle *a, int k)
+__attribute__((always_inline)) static inline bool touches(const double *px, const double *py, const double *pz,
+                                                          const double *radius, const row_particle *a, int j)
+{
+    double d[3] = {px[j] - a->x[0], py[j] - a->x[1], pz[j] - a->x[2]};
+    double sum = a->radius + radius[j];
+    return dt_dot3(d, d) < sum * sum;
+}
+
+/* The particle pairs [k, k_end) of row `a` that touch, appended in list
+** order to `live` from position `count`, which has room for them all;
+** returns the new count. No branch on each pair: whether a listed pair
+** touches follows no pattern a branch predictor can learn. A pair that
+** stopped touching has its slots cleared after the loop, the rare row
+** that has one being tested again: a call inside the loop would make the
+** compiler reload every array pointer for each pair. */
+__attribute__((always_inline)) static inline int touching_pairs(dt_world *world, const row_particle *a, int k,
+                                                                int k_end, int32_t *live, int count)
 {
     dt_contact_list *pp = &world->pp;
-    const dt_particles *p = &world->particles;
-    int j = pp->j[k];
-    double d[3] = {p->px[j] - a->x[0], p->py[j] - a->x[1], p->pz[j] - a->x[2]};
-    double sum = a->radius + p->radius[j];
-    bool touches = dt_dot3(d, d) < sum * sum;
-    if (!touches & (pp->touching[k] != 0)) dt_contact_clear(pp, k);
-    return touches;
+    const double *px = world->particles.px, *py = world->particles.py, *pz = world->particles.pz;
+    const double *radius = world->particles.radius;
+    const int32_t *partner = pp->j;
+    const uint8_t *touching = pp->touching;
+    bool stopped = false;
+    for (int q = k; q < k_end; q++) {
+        bool now = touches(px, py, pz, radius, a, partner[q]);
+        stopped |= !now & (touching[q] != 0);
+        live[count] = q;
+        count += now;
+    }
+    if (stopped)
+        for (int q = k; q < k_end; q++)
+            if (touching[q] && !touches(px, py, pz, radius, a, partner[q])) dt_contact_clear(pp, q);
+    return count;
 }
 
 /* Touching particle pair k of row `a` into the next lane of the pairs'
@@ -389,13 +412,6 @@ static void rebalance_rows(dt_world *world, int workers)
     for (int k = 0; k < workers - 1; k++) work[k].share_end = 0.5 * work[k].share_end + 0.5 * work[k].ideal_end;
 }
 
-/* Gather touching pair k, evaluating the batches first when the pairs' is full. */
-__attribute__((always_inline)) static inline void gather_pair_room(dt_world *world, const row_particle *a, int k,
-                                                                   const bool rolling, force_output *out)
-{
-    if (out->pairs->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
-    gather_pair(world, a, k, rolling, out->pairs);
-}
 
 __attribute__((always_inline)) static inline void collect_wall_room(dt_world *world, const row_particle *a, int k,
                                                                     const bool rolling, force_output *out)
@@ -404,26 +420,64 @@ __attribute__((always_inline)) static inline void collect_wall_room(dt_world *wo
     collect_wall(world, a, k, rolling, out->walls);
 }
 
+/* Non-deterministic mode: add the evaluated batches with atomics (and keep
+** their records, in list order). */
+__attribute__((always_inline)) static inline void evaluate_and_add_atomically(dt_world *world, const bool eepa,
+                                                                         const bool rolling, force_output *out)
+{
+    dt_particles *p = &world->particles;
+    dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    dt_contact_batch *pairs = out->pairs, *walls = out->walls;
+    int pair_count = pairs->count, wall_count = walls->count;
+    const pair_results *r = &out->results;
+    out->evaluated = 0;
+    evaluate_batches(world, rolling, out);
+    for (int l = 0; l < pair_count; l++) {
+        int k = pairs->contact[l];
+        double f[3] = {r->fx[l], r->fy[l], r->fz[l]}, t[3] = {r->tix[l], r->tiy[l], r->tiz[l]};
+        add_to_particle(p, pp->i[k], f, t, true);
+        add_result_to_j(p, pp->j[k], r, l, true);
+        if (out->pair_record) out->pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, out->pair_record);
+    }
+    for (int l = 0; l < wall_count; l++) {
+        int k = walls->contact[l];
+        add_to_particle(p, pw->i[k], &pw->force[3 * k], &pw->torque_i[3 * k], true);
+        if (out->wall_record)
+            out->wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, out->wall_record);
+    }
+}
+
+/* Gather touching pair k, evaluating the batches first when the pairs' is
+** full (and, in schedule order, adding them with atomics). */
+__attribute__((always_inline)) static inline void gather_pair_room(dt_world *world, const row_particle *a, int k,
+                                                                   const bool eepa, const bool rolling,
+                                                                   const bool atomic, force_output *out)
+{
+    if (out->pairs->count == DT_BATCH_LANES) {
+        if (atomic) evaluate_and_add_atomically(world, eepa, rolling, out);
+        else evaluate_batches(world, rolling, out);
+    }
+    gather_pair(world, a, k, rolling, out->pairs);
+}
+
 /* Deterministic phase A: worker w's touching outgoing pairs evaluated,
 ** their indices, in list order, into its outgoing list and their results
 ** into its outgoing results, by the same position. */
 __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
-                                                                 dt_force_work *work, const bool rolling,
-                                                                 force_output *out)
+                                                                 dt_force_work *work, const bool eepa,
+                                                                 const bool rolling, force_output *out)
 {
     const dt_contact_list *pp = &world->pp;
     int32_t *outgoing = (int32_t *)work->outgoing.data;
     int count = 0;
     for (int i = begin; i < end; i++) {
-        int row_start = pp->start[i], k = pp->start[i + 1];
+        int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end;
         if (k == row_start || pp->j[k - 1] < end) continue;
         while (k > row_start && pp->j[k - 1] >= end) k--;
         row_particle a = load_row_particle(world, i);
-        for (; k < pp->start[i + 1]; k++) {
-            if (!pair_touches(world, &a, k)) continue;
-            gather_pair_room(world, &a, k, rolling, out);
-            outgoing[count++] = k;
-        }
+        int first = count;
+        count = touching_pairs(world, &a, k, row_end, outgoing, count);
+        for (int o = first; o < count; o++) gather_pair_room(world, &a, outgoing[o], eepa, rolling, false, out);
     }
     evaluate_batches(world, rolling, out);
     work->outgoing_count = count;
@@ -519,12 +573,11 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
             ** branch on each (whether a listed pair touches follows no
             ** pattern a branch predictor can learn), then into lanes */
             row_particle a = load_row_particle(world, row);
-            int row_live = live_count;
-            for (int k = pp->start[row]; k < pp->start[row + 1] && pp->j[k] < end; k++) {
-                live[live_count] = k;
-                live_count += pair_touches(world, &a, k);
-            }
-            for (int c = row_live; c < live_count; c++) gather_pair_room(world, &a, live[c], rolling, out);
+            int row_live = live_count, k = pp->start[row], inner_end = pp->start[row + 1];
+            while (inner_end > k && pp->j[inner_end - 1] >= end) inner_end--;
+            live_count = touching_pairs(world, &a, k, inner_end, live, live_count);
+            for (int c = row_live; c < live_count; c++)
+                gather_pair_room(world, &a, live[c], eepa, rolling, false, out);
             for (int k = pw->start[row]; k < pw->start[row + 1]; k++) collect_wall_room(world, &a, k, rolling, out);
             row++;
         } while (row < end && out->pairs->count + (pp->start[row + 1] - pp->start[row]) <= DT_BATCH_LANES &&
@@ -534,44 +587,21 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
     }
 }
 
-/* Non-deterministic mode: add the evaluated batches with atomics (and keep
-** their records, in list order). */
-__attribute__((always_inline)) static inline void evaluate_and_add_atomically(dt_world *world, const bool eepa,
-                                                                         const bool rolling, force_output *out)
-{
-    dt_particles *p = &world->particles;
-    dt_contact_list *pp = &world->pp, *pw = &world->pw;
-    dt_contact_batch *pairs = out->pairs, *walls = out->walls;
-    int pair_count = pairs->count, wall_count = walls->count;
-    const pair_results *r = &out->results;
-    out->evaluated = 0;
-    evaluate_batches(world, rolling, out);
-    for (int l = 0; l < pair_count; l++) {
-        int k = pairs->contact[l];
-        double f[3] = {r->fx[l], r->fy[l], r->fz[l]}, t[3] = {r->tix[l], r->tiy[l], r->tiz[l]};
-        add_to_particle(p, pp->i[k], f, t, true);
-        add_result_to_j(p, pp->j[k], r, l, true);
-        if (out->pair_record) out->pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, out->pair_record);
-    }
-    for (int l = 0; l < wall_count; l++) {
-        int k = walls->contact[l];
-        add_to_particle(p, pw->i[k], &pw->force[3 * k], &pw->torque_i[3 * k], true);
-        if (out->wall_record)
-            out->wall_record = dt_contact_record_put(pw, k, DT_CONTACT_WALL_FLAG, rolling, eepa, out->wall_record);
-    }
-}
 
 /* Non-deterministic mode: pair range [pairs_begin, pairs_end), then the wall
 ** contacts of particles [begin, end), added with atomics. */
 __attribute__((always_inline)) static inline void schedule_order(dt_world *world, int pairs_begin, int pairs_end,
-                                                                 int begin, int end, const bool eepa,
-                                                                 const bool rolling, force_output *out)
+                                                                 int begin, int end, int32_t *live,
+                                                                 const bool eepa, const bool rolling,
+                                                                 force_output *out)
 {
-    dt_contact_list *pw = &world->pw;
-    for (int k = pairs_begin; k < pairs_end; k++) {
-        if (out->pairs->count == DT_BATCH_LANES) evaluate_and_add_atomically(world, eepa, rolling, out);
-        row_particle a = load_row_particle(world, world->pp.i[k]);
-        if (pair_touches(world, &a, k)) gather_pair(world, &a, k, rolling, out->pairs);
+    const dt_contact_list *pp = &world->pp, *pw = &world->pw;
+    for (int k = pairs_begin; k < pairs_end;) {
+        int i = pp->i[k], row_end = pp->start[i + 1] < pairs_end ? pp->start[i + 1] : pairs_end;
+        row_particle a = load_row_particle(world, i);
+        int live_count = touching_pairs(world, &a, k, row_end, live, 0);
+        for (int c = 0; c < live_count; c++) gather_pair_room(world, &a, live[c], eepa, rolling, true, out);
+        k = row_end;
     }
     evaluate_and_add_atomically(world, eepa, rolling, out);
     for (int i = begin; i < end; i++) {
@@ -606,11 +636,10 @@ static void finish_records(dt_contact_records *records, const force_output *out)
     records->walls.size = (size_t)(out->wall_record - records->walls.data);
 }
 
-/* Room in `buffer` for an index per listed pair of the worker's rows; when
-** it cannot grow the worker is marked failed (the evaluation returns -1). */
-static bool reserve_pair_indices(const dt_world *world, dt_force_work *work, dt_bytes *buffer)
+/* Room in `buffer` for `pairs` pair indices; when it cannot grow the
+** worker is marked failed (the evaluation returns -1). */
+static bool reserve_pair_indices(dt_force_work *work, dt_bytes *buffer, int pairs)
 {
-    int pairs = world->pp.start[work->end_row] - world->pp.start[work->first_row];
     if (!dt_bytes_reserve(buffer, sizeof(int32_t) * (size_t)pairs)) return true;
     work->failed = true;
     return false;
@@ -633,10 +662,10 @@ typedef struct force_kernels {
         dt_force_work *work = &world->force_work[worker];                                           \
         int pairs = world->pp.start[work->end_row] - world->pp.start[work->first_row];              \
         work->outgoing_count = 0;                                                                   \
-        if (!reserve_pair_indices(world, work, &work->outgoing) ||                                  \
+        if (!reserve_pair_indices(work, &work->outgoing, pairs) ||                                  \
             !reserve_results(work, &work->outgoing_results, pairs, &out->results))                  \
             return;                                                                                 \
-        outgoing_pairs(world, work->first_row, work->end_row, work, rolling, out);                  \
+        outgoing_pairs(world, work->first_row, work->end_row, work, eepa, rolling, out);            \
     }                                                                                               \
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
                              dt_contact_records *records)                                           \
@@ -644,7 +673,8 @@ typedef struct force_kernels {
         (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
         int begin = work->first_row, end = work->end_row;                                           \
-        if (!reserve_pair_indices(world, work, &work->live)) return;                                \
+        if (!reserve_pair_indices(work, &work->live, world->pp.start[end] - world->pp.start[begin])) \
+            return;                                                                                 \
         start_records(records, dt_contact_record_bytes(rolling, eepa),                              \
                       world->pp.start[end] - world->pp.start[begin],                                \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
@@ -659,10 +689,12 @@ typedef struct force_kernels {
         dt_pool_range(world->particles.count, worker, workers, &begin, &end);                       \
         start_records(records, dt_contact_record_bytes(rolling, eepa), pairs_end - pairs_begin,     \
                       world->pw.start[end] - world->pw.start[begin], out);                          \
-        if (!reserve_results(&world->force_work[worker], &world->force_work[worker].results,       \
-                             DT_BATCH_LANES, &out->results))                                        \
+        dt_force_work *work = &world->force_work[worker];                                           \
+        if (!reserve_pair_indices(work, &work->live, pairs_end - pairs_begin) ||                    \
+            !reserve_results(work, &work->results, DT_BATCH_LANES, &out->results))                  \
             return;                                                                                 \
-        schedule_order(world, pairs_begin, pairs_end, begin, end, eepa, rolling, out);              \
+        schedule_order(world, pairs_begin, pairs_end, begin, end, (int32_t *)work->live.data, eepa, \
+                       rolling, out);                                                               \
         finish_records(records, out);                                                               \
     }
 DT_FORCE_KERNELS(hertz, false, false)
@@ -711,11 +743,11 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
     const force_kernels *k = &kernel_table[world->has_eepa][world->has_rolling];
     int workers = dt_pool_size(world->pool);
     force_task task = {world, NULL, keep_records && world->records, false, dt_batch_law_for(world)};
+    for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
     if (world->options.nondeterministic) {
         task.phase = k->schedule;
     } else {
         split_rows(world, workers);
-        for (int w = 0; w < workers; w++) world->force_work[w].failed = false;
         if (workers > 1) {
             task.phase = k->outgoing;
             dt_pool_run(world->pool, run_phase, &task);
@@ -726,9 +758,8 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
         task.timed = workers > 1;
     }
     dt_pool_run(world->pool, run_phase, &task);
-    if (!world->options.nondeterministic)
-        for (int w = 0; w < workers; w++)
-            if (world->force_work[w].failed) return -1;
+    for (int w = 0; w < workers; w++)
+        if (world->force_work[w].failed) return -1;
     /* every live contact was evaluated once, by one worker, in one of the
     ** phases: the run's counts are the workers' sums (integers, so the
     ** order of the additions does not matter) */
