@@ -13,17 +13,20 @@
 ** [b, e) (particles; the split follows the workers' measured time, which
 ** cannot change a bit since the order below holds for any split) and sums its
 ** particles itself, so no gather pass and no reverse index are needed:
-**   A. it evaluates its "outgoing" pairs, (i, j) with j >= e, into their
-**      slots only (their j belongs to a later worker);
+**   A. the "outgoing" pairs, (i, j) with j at or past the end of i's
+**      owner's rows, are evaluated (their results kept, not summed); the
+**      rows before the last worker's are split among all the workers for
+**      this, each keeping a list in list order, so that no worker waits
+**      at the barrier while the others evaluate (split_outgoing);
 **   -- barrier --
-**   B. it starts its particles at m g, adds the outgoing pairs of the
-**      earlier workers that end in [b, e) (for a given j these come by
-**      increasing i: workers in order, each in list order), then walks its
-**      rows in order, in blocks: a block's touching inner pairs and wall
-**      contacts are gathered into batches and evaluated (below), then each
-**      row of the block is summed: its inner pairs added to both
-**      particles, its outgoing pairs' slots added to i, then its wall
-**      contacts added to i.
+**   B. it starts its particles at m g, adds the outgoing pairs that end in
+**      [b, e) (for a given j these come by increasing i: the lists in
+**      worker order are in list order), then walks its rows in order, in
+**      blocks: a block's touching inner pairs and wall contacts are
+**      gathered into batches and evaluated (below), then each row of the
+**      block is summed: its inner pairs added to both particles, its
+**      outgoing pairs' results added to i, then its wall contacts added
+**      to i.
 ** Every particle receives its terms in the canonical order, so the bits
 ** are those of one worker (for which A is empty) for any W.
 **
@@ -386,6 +389,62 @@ static void split_rows(dt_world *world, int workers)
     }
 }
 
+/* Split the rows that can have outgoing pairs (all but the last worker's)
+** among all the workers for phase A, so that no worker waits at the
+** barrier while another evaluates: where the last evaluation put equal
+** parts of phase A's cost (measure_outgoing; at the first, worker 0 takes
+** them all). Any split gives the same bits: an evaluation depends only on
+** the state before the step. */
+static void split_outgoing(dt_world *world, int workers)
+{
+    dt_force_work *work = world->force_work;
+    int rows = work[workers - 1].first_row, begin = 0;
+    for (int w = 0; w < workers; w++) {
+        int end = w < workers - 1 ? rows - work[w + 1].outgoing_split : rows;
+        end = end < begin ? begin : end > rows ? rows : end;
+        work[w].outgoing_first = begin;
+        work[w].outgoing_end = end;
+        begin = end;
+    }
+}
+
+/* Phase A's cost of a touching outgoing pair (its test, evaluation and
+** the listed pairs around it that do not touch) in rows scanned for
+** outgoing pairs: about 340 and 24 instructions (callgrind, the flowing
+** bench bed on two threads). */
+#define OUTGOING_PAIR_ROWS 14
+
+/* Worker w's phase A rows start at row `split`, kept between lo and hi,
+** in rows below the last worker's first row: the outgoing pairs crowd
+** below that boundary while the ids still follow the positions, and the
+** boundary moves with the time-balanced shares. */
+static void set_split(dt_force_work *work, int w, long long rows, long long split, long long lo, long long hi)
+{
+    split = split < lo ? lo : split > hi ? hi : split;
+    work[w].outgoing_split = (int)(rows - split);
+}
+
+/* After phase A: where each worker's phase A rows should start next time,
+** at its quantile of phase A's cost, taken as one per row scanned and
+** OUTGOING_PAIR_ROWS per touching outgoing pair. */
+static void measure_outgoing(dt_world *world, int workers)
+{
+    dt_force_work *work = world->force_work;
+    long long rows = work[workers - 1].first_row, total = rows, m = 0, previous = 0;
+    for (int u = 0; u < workers; u++) total += (long long)OUTGOING_PAIR_ROWS * work[u].outgoing_count;
+    int w = 1;
+    for (int u = 0; u < workers; u++) {
+        const int32_t *outgoing = (const int32_t *)work[u].outgoing.data;
+        for (int o = 0; o < work[u].outgoing_count; o++, m++) {
+            long long row = world->pp.i[outgoing[o]];
+            for (; w < workers && row + OUTGOING_PAIR_ROWS * m >= total * w / workers; w++)
+                set_split(work, w, rows, total * w / workers - OUTGOING_PAIR_ROWS * m, previous, row);
+            previous = row;
+        }
+    }
+    for (; w < workers; w++) set_split(work, w, rows, total * w / workers - OUTGOING_PAIR_ROWS * m, previous, rows);
+}
+
 /* Move the shares towards equal time: each worker's share of the list is
 ** taken to cost its measured seconds uniformly, and the boundaries go half
 ** way to where that cost model puts equal parts (half way: the cost of a
@@ -460,20 +519,23 @@ __attribute__((always_inline)) static inline void gather_pair_room(dt_world *wor
     gather_pair(world, a, k, rolling, out->pairs);
 }
 
-/* Deterministic phase A: worker w's touching outgoing pairs evaluated,
-** their indices, in list order, into its outgoing list and their results
-** into its outgoing results, by the same position. */
+/* Deterministic phase A: the touching outgoing pairs of rows [begin, end)
+** (of whichever workers own them) evaluated, their indices, in list order,
+** into this worker's outgoing list and their results into its outgoing
+** results, by the same position. */
 __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world, int begin, int end,
                                                                  dt_force_work *work, const bool eepa,
                                                                  const bool rolling, force_output *out)
 {
     const dt_contact_list *pp = &world->pp;
+    const dt_force_work *owner = world->force_work;
     int32_t *outgoing = (int32_t *)work->outgoing.data;
     int count = 0;
     for (int i = begin; i < end; i++) {
-        int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end;
-        if (k == row_start || pp->j[k - 1] < end) continue;
-        while (k > row_start && pp->j[k - 1] >= end) k--;
+        while (i >= owner->end_row) owner++;
+        int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end, owner_end = owner->end_row;
+        if (k == row_start || pp->j[k - 1] < owner_end) continue;
+        while (k > row_start && pp->j[k - 1] >= owner_end) k--;
         row_particle a = load_row_particle(world, i);
         int first = count;
         count = touching_pairs(world, &a, k, row_end, outgoing, count);
@@ -483,13 +545,39 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
     work->outgoing_count = count;
 }
 
-/* The worker's touching outgoing pairs and their results (phase A), and
-** how many of them phase B has summed. */
+/* Phase B's walk through the outgoing pairs of its rows: the workers'
+** outgoing lists in worker order are every outgoing pair in list order;
+** `worker` and `next` point at the next one (worker == workers: none). */
 typedef struct outgoing_cursor {
+    const dt_force_work *work;
+    int workers, worker, next;
     const int32_t *pairs;
     pair_results results;
-    int count, next;
 } outgoing_cursor;
+
+/* Move the cursor to the next pair, across empty lists. */
+static inline void cursor_advance(outgoing_cursor *o)
+{
+    o->next++;
+    while (o->worker < o->workers && o->next >= o->work[o->worker].outgoing_count) {
+        o->next = 0;
+        if (++o->worker < o->workers) {
+            o->pairs = (const int32_t *)o->work[o->worker].outgoing.data;
+            o->results = results_columns(&o->work[o->worker].outgoing_results);
+        }
+    }
+}
+
+/* A cursor at the first outgoing pair of row `row` or after. */
+static outgoing_cursor cursor_at(const dt_world *world, int workers, int row)
+{
+    outgoing_cursor o = {world->force_work, workers, 0, -1, NULL, {0}};
+    o.pairs = (const int32_t *)o.work[0].outgoing.data;
+    o.results = results_columns(&o.work[0].outgoing_results);
+    cursor_advance(&o);
+    while (o.worker < workers && world->pp.i[o.pairs[o.next]] < row) cursor_advance(&o);
+    return o;
+}
 
 /* Deterministic phase B, rows [first, last) once their contacts are
 ** evaluated: each particle's sum in the canonical order (the top of the
@@ -516,7 +604,7 @@ __attribute__((always_inline)) static inline void sum_rows(dt_world *world, int 
             if (pair_record) pair_record = dt_contact_record_put(pp, k, 0, rolling, eepa, pair_record);
         }
         /* then the touching outgoing pairs, the row's tail (j >= end), evaluated in phase A */
-        for (; own->next < own->count && pp->i[own->pairs[own->next]] == i; own->next++) {
+        for (; own->worker < own->workers && pp->i[own->pairs[own->next]] == i; cursor_advance(own)) {
             add_result(f, t, &own->results, own->next);
             if (pair_record)
                 pair_record = dt_contact_record_put(pp, own->pairs[own->next], 0, rolling, eepa, pair_record);
@@ -546,18 +634,20 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
     dt_particles *p = &world->particles;
     dt_contact_list *pp = &world->pp, *pw = &world->pw;
     dt_force_work *work = &world->force_work[worker];
+    int workers = dt_pool_size(world->pool);
     dt_gravity_only_range(world, begin, end);
-    for (int u = 0; u < worker; u++) {
-        const dt_force_work *earlier = &world->force_work[u];
-        const int32_t *outgoing = (const int32_t *)earlier->outgoing.data;
-        pair_results r = results_columns(&earlier->outgoing_results);
-        for (int o = 0; o < earlier->outgoing_count; o++) {
+    /* the outgoing pairs that end in [begin, end): their i are all earlier
+    ** rows, and the lists in worker order are in list order */
+    for (int u = 0; u < workers; u++) {
+        const dt_force_work *evaluated = &world->force_work[u];
+        const int32_t *outgoing = (const int32_t *)evaluated->outgoing.data;
+        pair_results r = results_columns(&evaluated->outgoing_results);
+        for (int o = 0; o < evaluated->outgoing_count; o++) {
             int j = pp->j[outgoing[o]];
             if (j >= begin && j < end) add_result_to_j(p, j, &r, o, false);
         }
     }
-    outgoing_cursor own = {(const int32_t *)work->outgoing.data, results_columns(&work->outgoing_results),
-                           work->outgoing_count, 0};
+    outgoing_cursor own = cursor_at(world, workers, begin);
     int32_t *live = (int32_t *)work->live.data;
     int row = begin;
     while (row < end) {
@@ -660,12 +750,12 @@ typedef struct force_kernels {
         (void)records;                                                                              \
         (void)workers;                                                                              \
         dt_force_work *work = &world->force_work[worker];                                           \
-        int pairs = world->pp.start[work->end_row] - world->pp.start[work->first_row];              \
+        int pairs = world->pp.start[work->outgoing_end] - world->pp.start[work->outgoing_first];    \
         work->outgoing_count = 0;                                                                   \
         if (!reserve_pair_indices(work, &work->outgoing, pairs) ||                                  \
             !reserve_results(work, &work->outgoing_results, pairs, &out->results))                  \
             return;                                                                                 \
-        outgoing_pairs(world, work->first_row, work->end_row, work, eepa, rolling, out);            \
+        outgoing_pairs(world, work->outgoing_first, work->outgoing_end, work, eepa, rolling, out);  \
     }                                                                                               \
     static void name##_owned(dt_world *world, int worker, int workers, force_output *out,            \
                              dt_contact_records *records)                                           \
@@ -749,10 +839,12 @@ int dt_forces_evaluate(dt_world *world, bool keep_records)
     } else {
         split_rows(world, workers);
         if (workers > 1) {
+            split_outgoing(world, workers);
             task.phase = k->outgoing;
             dt_pool_run(world->pool, run_phase, &task);
             for (int w = 0; w < workers; w++)
                 if (world->force_work[w].failed) return -1;
+            measure_outgoing(world, workers);
         }
         task.phase = k->owned;
         task.timed = workers > 1;

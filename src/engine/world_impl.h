@@ -53,15 +53,17 @@ typedef struct dt_contact_records {
 #define DT_NO_RECORDS UINT64_MAX
 
 /* One worker's share of the deterministic force phases (forces.c): its
-** rows, its list of touching outgoing pairs (pairs of its rows whose j
-** belongs to a later worker, in list order) and their results, its
-** scratch, and what balances the shares. */
+** rows, the rows whose outgoing pairs (j in a later worker's rows) it
+** evaluates in phase A and its list of those that touch, in list order,
+** with their results, its scratch, and what balances the shares. */
 typedef struct dt_force_work {
     int first_row, end_row;    /* rows [first_row, end_row) */
+    int outgoing_first, outgoing_end;  /* phase A's rows */
+    int outgoing_split;        /* its phase A rows start this many rows below the last worker's (forces.c) */
     double share_end;          /* fraction of the listed pairs before end_row's target */
     double seconds;            /* wall time of its last owned-rows phase */
     double ideal_end;          /* scratch of the rebalancing */
-    dt_bytes outgoing;         /* int32_t indices of its touching outgoing pairs */
+    dt_bytes outgoing;         /* int32_t indices of the touching outgoing pairs it evaluated */
     int outgoing_count;
     dt_bytes outgoing_results; /* their results, by position in `outgoing` (forces.c) */
     dt_bytes live;             /* int32_t: a block's touching inner pairs (forces.c) */
