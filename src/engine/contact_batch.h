@@ -4,8 +4,9 @@
 **
 ** forces.c gathers each live contact's inputs into the next lane (the
 ** particle pairs' raw inputs, or a wall contact's finished geometry), runs
-** the loops below over the batch, and scatters the lanes' results into the
-** contacts' slots and history. The loops are plain C over the lanes; the
+** the loops below over the batch, and puts the lanes' results back: the
+** history into the contacts, a particle pair's force and torques into the
+** worker's results for the sums, a wall contact's into its slots. The loops are plain C over the lanes; the
 ** compiler vectorises them (SSE2, AVX2 or AVX-512, chosen at run time).
 ** Each lane computes exactly the scalar operations, in the written order,
 ** with no fused multiply-add and with correctly rounded square roots and

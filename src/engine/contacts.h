@@ -1,6 +1,6 @@
 /*
-** Contact lists: the neighbour pairs within the skin, their force slots and
-** their history.
+** Contact lists: the neighbour pairs within the skin, their slots (what
+** the last evaluation found) and their history.
 **
 ** A list is sorted by (i, j) and indexed by i (CSR): pairs of particle i are
 ** start[i] .. start[i+1]-1 with increasing j. For particle-particle pairs

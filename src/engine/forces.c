@@ -1,6 +1,7 @@
 /*
-** Contact forces: every listed contact's force into its own slot, and each
-** particle's total force summed in the canonical order.
+** Contact forces: every listed contact evaluated once (its history and
+** slots updated), and each particle's total force summed in the canonical
+** order.
 **
 ** The canonical order. Particle k's force is m g, then its particle
 ** contacts by increasing partner id (the pairs (i, k), i < k, by increasing

@@ -5,7 +5,7 @@
 **                                      non-deterministic mode the force
 **                                      accumulators restart at m g
 **   walls, gravity at the evaluation time; neighbour lists if needed
-**   forces  (parallel over rows)       every contact into its slot, each
+**   forces  (parallel over rows)       every contact evaluated once, each
 **                                      particle's total in canonical order
 **   after   (parallel over particles)  integrator's second stage,
 **                                      non-finite check

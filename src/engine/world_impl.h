@@ -6,8 +6,9 @@
 ** The step pipeline (step.c) is:
 **   1. walls to the new time (pure function of time)
 **   2. neighbour lists rebuilt when something moved more than skin/2
-**   3. contact forces, one slot per pair, and each particle's total in the
-**      canonical order (forces.c, each worker owning a range of rows)
+**   3. contact forces, each contact evaluated once, and each particle's
+**      total in the canonical order (forces.c, each worker owning a range
+**      of rows)
 **   4. integrate (integrators/)
 ** with the integrator choosing where 3 sits (integrators/integrator.h).
 */
@@ -131,8 +132,8 @@ struct dt_world {
 ** double holds). */
 int dt_neighbour_rebuild(dt_world *world, dt_error *err);
 void dt_neighbour_free(dt_world *world);
-/* Every contact's force into its slot and every particle's total force and
-** torque (forces.c). keep_records: also write the live contacts' canonical
+/* Every contact evaluated and every particle's total force and torque
+** (forces.c). keep_records: also write the live contacts' canonical
 ** records. Returns 1 when complete records were written, 0 when none, -1
 ** when out of memory (the contacts are then part-updated: the run must
 ** stop, as it does on any step error). */
