@@ -9,7 +9,9 @@ clones here. With two threads callgrind counts each thread apart
 (--separate-threads); valgrind runs the threads one at a time, so the
 forces' time-based split of the rows sees equal times and stays at its
 start, equal shares of the listed pairs, and the per-thread counts show
-how uneven that split is in instructions.
+how uneven that split is in instructions. They include the pool's spinning
+while a thread waits for the other (about 1.6 M per step on the flowing
+bed), so a two-thread total is not one thread's work.
 
 Run: /usr/bin/python3 scripts/bench/instructions.py [--threads 1,2] [--beds settled,flowing]
 Environment: DT_IR_SHORT, DT_IR_LONG (steps, default 20 and 120);
