@@ -49,16 +49,21 @@ typedef struct dt_contact_records {
 #define DT_NO_RECORDS UINT64_MAX
 
 /* One worker's share of the deterministic force phases (forces.c): its
-** rows, its list of outgoing pairs (pairs of its rows whose j belongs to a
-** later worker, in list order), and what balances the shares. */
+** rows, the rows whose outgoing pairs (j in a later worker's rows) it
+** evaluates in phase A and its list of those that touch, in list order,
+** with their results, its scratch, and what balances the shares. */
 typedef struct dt_force_work {
     int first_row, end_row;    /* rows [first_row, end_row) */
+    int outgoing_first, outgoing_end;  /* phase A's rows */
+    int outgoing_split;        /* its phase A rows start this many rows below the last worker's (forces.c) */
     double share_end;          /* fraction of the listed pairs before end_row's target */
     double seconds;            /* wall time of its last owned-rows phase */
     double ideal_end;          /* scratch of the rebalancing */
-    dt_bytes outgoing;         /* int32_t pair indices */
+    dt_bytes outgoing;         /* int32_t indices of the touching outgoing pairs it evaluated */
     int outgoing_count;
+    dt_bytes outgoing_results; /* their results, by position in `outgoing` (forces.c) */
     dt_bytes live;             /* int32_t: a block's touching inner pairs (forces.c) */
+    dt_bytes results;          /* their results, by position in `live` (forces.c) */
     bool failed;               /* out of memory */
     struct dt_contact_batch *batches;  /* [2]: particle pairs, wall contacts (forces.c) */
 } dt_force_work;
@@ -122,8 +127,8 @@ struct dt_world {
 ** double holds). */
 int dt_neighbour_rebuild(dt_world *world, dt_error *err);
 void dt_neighbour_free(dt_world *world);
-/* Every contact's force into its slot and every particle's total force and
-** torque (forces.c). keep_records: also write the live contacts' canonical
+/* Every contact evaluated and every particle's total force and torque
+** (forces.c). keep_records: also write the live contacts' canonical
 ** records. Returns 1 when complete records were written, 0 when none, -1
 ** when out of memory (the contacts are then part-updated: the run must
 ** stop, as it does on any step error). */
