@@ -68,9 +68,29 @@ demtrace_sources += vcs_tag(command : revision_command, input : 'src/common/dt_r
                             output : 'dt_revision.h', fallback : 'unknown')
 
 libdemtrace = static_library('demtrace', demtrace_sources,
-  include_directories : inc, dependencies : deps)
+  include_directories : inc, dependencies : deps, install : true)
 demtrace_dep = declare_dependency(link_with : libdemtrace,
   include_directories : inc, dependencies : deps)
+# The shared library is the same objects (a static library's are
+# position-independent: meson's b_staticpic), for programs that link
+# demtrace dynamically; the command and the tests link the archive. Not in
+# the libFuzzer build, whose coverage hooks only a harness's link provides.
+if not get_option('fuzz')
+  assert(get_option('b_staticpic'), 'the shared library reuses the archive\'s objects: needs b_staticpic=true')
+  libdemtrace_shared = shared_library('demtrace', objects : libdemtrace.extract_all_objects(recursive : true),
+    dependencies : deps, version : meson.project_version(), install : true)
+endif
+# pkg-config --cflags --libs demtrace; the dependencies are Requires.private,
+# what a static link needs.
+import('pkgconfig').generate(get_option('fuzz') ? libdemtrace : libdemtrace_shared,
+  name : 'demtrace', description : 'deterministic DEM engine and its trace toolkit',
+  requires_private : ['sqlite3', 'libxxhash', 'libzstd', 'jansson'], libraries_private : ['-lm', '-pthread'])
+
+# Installed beside the command: the figures package `demtrace report` runs
+# (found relative to the command, src/cli/cmd_report.c), the man pages and
+# the bash completion made from the commands' --help texts (src/cli/meson.build).
+demtrace_datadir = get_option('datadir') / 'demtrace'
+install_subdir('scripts/figures', install_dir : demtrace_datadir, exclude_directories : ['__pycache__'])
 
 subdir('src/cli')
 subdir('tests')

@@ -6,10 +6,14 @@
 ** The command checks the trace itself (the library's messages name the
 ** file), finds the package and the interpreter, and runs
 **   PYTHON -m figures report TRACE --output OUT --demtrace THIS-BINARY
-** with PYTHONPATH set to the scripts folder. The folder is the source's
-** scripts/ as configured at build time (DT_SCRIPTS_DIR, src/cli/meson.build), or $DEMTRACE_SCRIPTS;
-** the interpreter /usr/bin/python3 (Debian's, with python3-matplotlib), or
-** $DEMTRACE_PYTHON.
+** with PYTHONPATH set to the scripts folder: $DEMTRACE_SCRIPTS, else the
+** installed data folder found from the command's own path
+** (DT_SCRIPTS_FROM_BINDIR, "../share/demtrace" by default), else, for a
+** command run where it was built, the source's scripts/ named in the file
+** uninstalled-scripts-dir beside it (src/cli/meson.build). So the installed
+** command holds no path of the source or build tree, and keeps working when
+** the prefix is moved whole. The interpreter is /usr/bin/python3 (Debian's,
+** with python3-matplotlib), or $DEMTRACE_PYTHON.
 */
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -17,6 +21,7 @@
 
 #include <errno.h>
 #include <limits.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,12 +35,54 @@ const char dt_cmd_report_usage[] =
     "runs' identity, their final KPIs side by side, the figures that apply\n"
     "(collisions, rolling, draw-down side view, audit spread, KPI series) and\n"
     "any report a tool stored in the trace. Needs /usr/bin/python3 with\n"
-    "python3-matplotlib (bash scripts/setup.sh); $DEMTRACE_PYTHON and\n"
+    "python3-matplotlib (bash scripts/setup.sh) and the figures package, found\n"
+    "in the installed data folder (PREFIX/share/demtrace); $DEMTRACE_PYTHON and\n"
     "$DEMTRACE_SCRIPTS override the interpreter and the scripts folder.\n"
     "Default output: report.html.\n"
     "\n"
     "example:\n"
     "  demtrace report out/audit-reduced.db --output audit.html\n";
+
+/* Whether `folder` holds the figures package. */
+static bool has_package(const char *folder)
+{
+    char package[PATH_MAX + 32];
+    snprintf(package, sizeof package, "%s/figures/report.py", folder);
+    return folder[0] && access(package, R_OK) == 0;
+}
+
+/* The folder holding the figures package into out[PATH_MAX] (see the
+** header). Returns 0, or -1 after saying where it looked. */
+static int scripts_folder(const char *self, char *out)
+{
+    const char *given = getenv("DEMTRACE_SCRIPTS");
+    if (given && given[0]) {
+        snprintf(out, PATH_MAX, "%s", given);
+        if (has_package(out)) return 0;
+        fprintf(stderr, "demtrace report: %s/figures/report.py: not found; set DEMTRACE_SCRIPTS to a folder "
+                "holding the figures package (the source's scripts/)\n", out);
+        return -1;
+    }
+    const char *slash = strrchr(self, '/');
+    int folder = slash ? (int)(slash - self) : 0;
+    snprintf(out, PATH_MAX, "%.*s/%s", folder, self, DT_SCRIPTS_FROM_BINDIR);
+    if (has_package(out)) return 0;
+    char installed[PATH_MAX], marker[PATH_MAX + 32];
+    memcpy(installed, out, PATH_MAX);
+    snprintf(marker, sizeof marker, "%.*s/uninstalled-scripts-dir", folder, self);
+    FILE *f = fopen(marker, "r");
+    out[0] = '\0';
+    if (f) {
+        if (!fgets(out, PATH_MAX, f)) out[0] = '\0';
+        out[strcspn(out, "\n")] = '\0';
+        fclose(f);
+        if (has_package(out)) return 0;
+    }
+    fprintf(stderr, "demtrace report: the figures package is not in %s%s%s; reinstall demtrace or set "
+            "DEMTRACE_SCRIPTS to the scripts folder of the demtrace source\n", installed,
+            out[0] ? " nor in " : "", out);
+    return -1;
+}
 
 static const char *env_or(const char *name, const char *fallback)
 {
@@ -84,22 +131,16 @@ int dt_cmd_report(int argc, char **argv)
     if (!trace) return dt_cli_report("report", &err);
     dt_trace_close(trace);
 
-    const char *scripts = env_or("DEMTRACE_SCRIPTS", DT_SCRIPTS_DIR);
     const char *python = env_or("DEMTRACE_PYTHON", "/usr/bin/python3");
-    char package[PATH_MAX], self[PATH_MAX];
-    snprintf(package, sizeof package, "%s/figures/report.py", scripts);
-    if (access(package, R_OK) != 0) {
-        fprintf(stderr, "demtrace report: %s: not found; set DEMTRACE_SCRIPTS to the scripts folder of the "
-                "demtrace source\n", package);
-        return 2;
-    }
+    char scripts[PATH_MAX], self[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    self[n > 0 ? n : 0] = '\0';
+    if (scripts_folder(self, scripts)) return 2;
     if (access(python, X_OK) != 0) {
         fprintf(stderr, "demtrace report: %s: not found; install python3 and python3-matplotlib "
                 "(bash scripts/setup.sh) or set DEMTRACE_PYTHON\n", python);
         return 2;
     }
-    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-    self[n > 0 ? n : 0] = '\0';
     char *args[] = {(char *)python, "-m", "figures", "report", (char *)positional[0], "--output", (char *)output,
                     n > 0 ? "--demtrace" : NULL, self, NULL};
     return run_python(python, scripts, args);

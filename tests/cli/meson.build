@@ -6,3 +6,6 @@ foreach t : ['scenes', 'errors', 'drawdown', 'kpi', 'audit', 'golden', 'bisect',
   test('cli-' + t, python, args : [files('test_' + t + '.py')], suite : 'cli', env : test_env,
        depends : demtrace_exe, timeout : 600)
 endforeach
+# meson install into a temporary --destdir, and the installed command used from there
+test('cli-install', python, args : [files('test_install.py')], suite : 'cli',
+     env : test_env + ['DEMTRACE_BUILD=' + meson.project_build_root()], depends : demtrace_exe, timeout : 600)
