@@ -5,7 +5,7 @@
 # `demtrace run` (e.g. --threads 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --all
 [ -d build ] || meson setup build >/dev/null
 ninja -C build
 mkdir -p out

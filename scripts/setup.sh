@@ -1,11 +1,23 @@
 #!/usr/bin/env bash
 # Installs what demtrace needs on a Debian machine (as root), when missing.
+#   bash scripts/setup.sh          the build and the core tests
+#   bash scripts/setup.sh --all    also what the optional tests use: the peer
+#                                  codes and the browser (scripts/test.sh, CI)
+# Without the optional tools their tests skip, saying which tool is missing.
 set -euo pipefail
-packages=(build-essential meson ninja-build pkg-config
-          libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev
-          python3 python3-matplotlib
-          liggghts lammps  # the peers of scripts/peer/run-peer.py and tests/cli/test_peer.py
+core=(build-essential meson ninja-build pkg-config
+      libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev zlib1g-dev
+      python3 python3-matplotlib
+      python3-numpy python3-zstandard python3-xxhash  # python/demtrace: snapshots into arrays
+      python3-vtk9  # tests/cli/test_vtk.py reads the VTK files with VTK's own readers
+      man-db)       # tests/cli/test_install.py renders the installed man pages
+optional=(liggghts lammps  # the peers of scripts/peer/run-peer.py and tests/cli/test_peer.py
           chromium chromium-driver)  # the report's browser test (tests/cli/test_report.py)
+case "${1:-}" in
+    "") packages=("${core[@]}") ;;
+    --all) packages=("${core[@]}" "${optional[@]}") ;;
+    *) echo "usage: bash scripts/setup.sh [--all]" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -5,7 +5,7 @@
 # "N passed, N failed" adding up all test binaries.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh || exit 1
+bash scripts/setup.sh --all || exit 1  # the optional tools too: here their tests must run
 
 build=${DT_BUILD_DIR:-build-test}
 asan=${DT_ASAN_BUILD_DIR:-build-asan}

@@ -1,6 +1,6 @@
 """demtrace against its peers (issue 8; docs/peers.md): convert's round trip
 and its scene-A equality, the decks (they run in LIGGGHTS and LAMMPS when
-installed; scripts/setup.sh installs both), their refusals, and the dump
+installed; scripts/setup.sh --all installs both), their refusals, and the dump
 importer with its messages. Each test takes seconds."""
 import json
 import math
@@ -135,7 +135,7 @@ def test_convert_errors(tmp):
 
 def need_peer(program):
     if not shutil.which(program):
-        skip(f"{program} is not installed (scripts/setup.sh installs it)")
+        skip(f"{program} is not installed (bash scripts/setup.sh --all installs it)")
 
 
 def run_peer(program, folder, deck="in.deck"):

@@ -2,8 +2,9 @@
 Debian's headless Chromium, driven through chromedriver's WebDriver HTTP API
 (urllib, no client library), and JavaScript run in the page asserts that
 the figures are there and decoded and that the KPI table holds the trace's
-values. Chromium missing is a failure, not a skip: CI installs it
-(scripts/setup.sh)."""
+values. Without Chromium the browser test skips, saying so; under
+DT_REQUIRE_TOOLS=1 (scripts/test.sh, so CI, which installs it with
+scripts/setup.sh --all) that skip is a failure."""
 import contextlib
 import json
 import os
@@ -45,8 +46,9 @@ def call(base, method, path, body=None, timeout=60):
 def browser(tmp):
     """A WebDriver session of headless Chromium; yields (base URL, session id)."""
     for binary in (CHROMIUM, CHROMEDRIVER):
-        assert os.access(binary, os.X_OK), f"{binary} is missing: install chromium and chromium-driver " \
-                                           "(bash scripts/setup.sh)"
+        if not os.access(binary, os.X_OK):
+            clitest.skip(f"{binary} is not installed (bash scripts/setup.sh --all installs chromium and "
+                         "chromium-driver)")
     port = free_port()
     log = open(os.path.join(tmp, "chromedriver.log"), "w")
     driver = subprocess.Popen([CHROMEDRIVER, f"--port={port}", "--allowed-ips=127.0.0.1"], stdout=log,
