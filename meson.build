@@ -93,4 +93,5 @@ demtrace_datadir = get_option('datadir') / 'demtrace'
 install_subdir('scripts/figures', install_dir : demtrace_datadir, exclude_directories : ['__pycache__'])
 
 subdir('src/cli')
+subdir('python')
 subdir('tests')

@@ -4,7 +4,9 @@ a temporary folder; then the installed command runs scene C and its report
 with the source and build trees hidden (a mount namespace over them, as
 root) and its bytes must name neither tree. The man pages, the completion,
 the pkg-config file, the headers and both libraries are checked by using
-them: man renders, bash completes, a program compiles and links."""
+them: man renders, bash completes, a program compiles and links, the
+Python package reads a trace."""
+import glob
 import json
 import os
 import shutil
@@ -75,6 +77,15 @@ def test_installed_command_runs_a_scene_and_its_report(tmp):
     report("scene C and its report ran from the install"
            + (" with the source and build trees hidden" if was_hidden else
               " (not root: the trees could not be hidden; the command's bytes name neither)"))
+    # the installed Python package reads the installed command's trace
+    (package,) = glob.glob(os.path.join(paths["prefix"], "lib", "python3*", "*-packages", "demtrace", "__init__.py"))
+    code = ("import sys, demtrace; t = demtrace.Trace(sys.argv[1]); s = t.snapshot(); "
+            "print(demtrace.__file__, t.run()['case_name'], s.step, s.positions.shape)")
+    command = ["/usr/bin/python3", "-c", code, trace]
+    proc = subprocess.run(hidden(*command) or command, cwd=tmp, capture_output=True, text=True,
+                          env=dict(env, PYTHONPATH=os.path.dirname(os.path.dirname(package))))
+    assert proc.returncode == 0 and proc.stdout.split() == [package, "mu_r0.1", "5000", "(1,", "3)"], \
+        proc.stdout + proc.stderr
     # without its installed scripts the command says where it looked; it
     # does not fall back to the source tree
     shutil.rmtree(os.path.join(paths["datadir"], "demtrace"))
