@@ -22,6 +22,7 @@ deps = [
   dependency('libxxhash'),
   dependency('libzstd'),
   dependency('jansson'),
+  dependency('zlib'),  # the VTK export's compressed arrays (src/export/vtk_binary.h)
   dependency('threads'),
   cc.find_library('m', required : false),
 ]
@@ -84,7 +85,7 @@ endif
 # what a static link needs.
 import('pkgconfig').generate(get_option('fuzz') ? libdemtrace : libdemtrace_shared,
   name : 'demtrace', description : 'deterministic DEM engine and its trace toolkit',
-  requires_private : ['sqlite3', 'libxxhash', 'libzstd', 'jansson'], libraries_private : ['-lm', '-pthread'])
+  requires_private : ['sqlite3', 'libxxhash', 'libzstd', 'jansson', 'zlib'], libraries_private : ['-lm', '-pthread'])
 
 # Installed beside the command: the figures package `demtrace report` runs
 # (found relative to the command, src/cli/cmd_report.c), the man pages and

@@ -21,11 +21,12 @@ const char dt_cmd_export_usage[] =
     "  --output FILE.csv   id,x [m],y [m],z [m],vx [m/s],...,wz [rad/s],radius [m]\n"
     "                      (exact doubles); - is standard output (the CSV alone)\n"
     "  --vtk FILE.vtu      the spheres for ParaView (points with radius, velocity,\n"
-    "                      angular_velocity, contact_count) and the walls as\n"
-    "                      polygons in FILE-walls.vtp beside it\n"
+    "                      speed, angular_velocity, force, material,\n"
+    "                      contact_count; binary, zlib-compressed) and the walls\n"
+    "                      as polygons in FILE-walls.vtp beside it\n"
     "  --vtk-series DIR    the same every K steps (default: the run's snapshot\n"
-    "                      interval) and at the last step, with DIR/series.pvd\n"
-    "                      to open in ParaView as one time series\n"
+    "                      interval) and at the last step, with DIR/particles.pvd\n"
+    "                      and DIR/walls.pvd to open in ParaView as time series\n"
     "Infinite planes are drawn as squares covering the state's extent\n"
     "(docs/figures.md).\n"
     "\n"
@@ -95,7 +96,7 @@ int dt_cmd_export(int argc, char **argv)
         dt_vtk_series_report report;
         rc = dt_vtk_write_series(trace, run, (uint64_t)every, series, &report, &err);
         if (rc == 0)
-            printf("%s/series.pvd: %d states, steps %llu to %llu every %llu\n", series, report.steps,
+            printf("%s/particles.pvd, walls.pvd: %d states, steps %llu to %llu every %llu\n", series, report.steps,
                    (unsigned long long)report.first, (unsigned long long)report.last,
                    (unsigned long long)report.every);
     } else {

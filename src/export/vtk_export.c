@@ -2,41 +2,56 @@
 ** One state as XML VTK (include/demtrace/vtk.h): the spheres as an
 ** unstructured grid of vertices, the walls as polygons.
 **
-** ASCII with %.17g, like the CSV export, so a value read back from the file
-** has the state's bits and the two exports can be compared exactly.
+** Every array is binary, zlib-compressed (export/vtk_binary.h): the exact
+** doubles of the state, as the CSV export's %.17g gives them, in about a
+** quarter of the ASCII file's bytes (docs/figures.md). The time fields stay
+** ASCII: two numbers a person may want to read in the file.
 */
 #include "demtrace/vtk.h"
 
 #include "common/out_file.h"
+#include "export/vtk_binary.h"
 #include "state/state.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* A Float64 array of `components` per tuple, component c of tuple k being
 ** columns[c][k]. */
-static void doubles(FILE *f, const char *name, int count, int components, const double *const *columns)
+static int doubles(dt_out_file *v, const char *name, int count, int components, const double *const *columns,
+                   dt_error *err)
 {
-    fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" NumberOfComponents=\"%d\" format=\"ascii\">\n",
-            name, components);
-    for (int k = 0; k < count; k++) {
-        fputs("         ", f);
-        for (int c = 0; c < components; c++) fprintf(f, " %.17g", columns[c][k]);
-        fputc('\n', f);
-    }
-    fputs("        </DataArray>\n", f);
+    size_t values = (size_t)count * (size_t)components;
+    double *tuples = malloc(sizeof(double) * (values ? values : 1));
+    if (!tuples) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for the VTK array %s", v->path, name);
+    for (int k = 0; k < count; k++)
+        for (int c = 0; c < components; c++) tuples[(size_t)k * (size_t)components + (size_t)c] = columns[c][k];
+    int rc = dt_vtk_binary_array(v->f, v->path, "Float64", name, components, tuples, sizeof(double) * values, err);
+    free(tuples);
+    return rc;
 }
 
-/* An integer array: value(k) for k < count, 16 to a line. */
-static void integers(FILE *f, const char *type, const char *name, int count, long long (*value)(int k, const void *ctx),
-                     const void *ctx)
+/* An integer array of VTK type `type` ("UInt8", "Int32", "Int64"): value(k)
+** for k < count. */
+static int integers(dt_out_file *v, const char *type, const char *name, int count,
+                    long long (*value)(int k, const void *ctx), const void *ctx, dt_error *err)
 {
-    fprintf(f, "        <DataArray type=\"%s\" Name=\"%s\" format=\"ascii\">\n", type, name);
-    for (int k = 0; k < count; k++) fprintf(f, "%s%lld", k % 16 == 0 ? (k ? "\n          " : "          ") : " ",
-                                            value(k, ctx));
-    fputs(count ? "\n        </DataArray>\n" : "        </DataArray>\n", f);
+    size_t width = strcmp(type, "UInt8") == 0 ? 1 : strcmp(type, "Int32") == 0 ? 4 : 8;
+    unsigned char *bytes = malloc(width * (size_t)(count ? count : 1));
+    if (!bytes) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for the VTK array %s", v->path, name);
+    for (int k = 0; k < count; k++) {
+        long long x = value(k, ctx);
+        uint8_t u8 = (uint8_t)x;
+        int32_t i32 = (int32_t)x;
+        int64_t i64 = x;
+        memcpy(bytes + width * (size_t)k, width == 1 ? (void *)&u8 : width == 4 ? (void *)&i32 : (void *)&i64, width);
+    }
+    int rc = dt_vtk_binary_array(v->f, v->path, type, name, 1, bytes, width * (size_t)count, err);
+    free(bytes);
+    return rc;
 }
 
 static long long index_of(int k, const void *ctx) { (void)ctx; return k; }
@@ -44,6 +59,7 @@ static long long index_plus_one(int k, const void *ctx) { (void)ctx; return k + 
 static long long quad_end(int k, const void *ctx) { (void)ctx; return 4 * (long long)k + 4; }
 static long long vertex_type(int k, const void *ctx) { (void)k; (void)ctx; return 1; /* VTK_VERTEX */ }
 static long long int_at(int k, const void *ctx) { return ((const int *)ctx)[k]; }
+static long long int32_at(int k, const void *ctx) { return ((const int32_t *)ctx)[k]; }
 
 static void time_fields(FILE *f, const dt_world *world)
 {
@@ -63,41 +79,63 @@ static int begin_file(dt_out_file *v, const char *path, const char *type, const 
 {
     if (dt_out_file_open(v, path, "the VTK file", err)) return -1;
     fprintf(v->f, "<?xml version=\"1.0\"?>\n"
-                  "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+                  "<VTKFile type=\"%s\" " DT_VTK_FILE_ATTRIBUTES ">\n"
                   "  <%s>\n", type, type);
     time_fields(v->f, world);
     return 0;
+}
+
+/* Commits the file when every array was written (rc 0), else removes it. */
+static int end_file(dt_out_file *v, int rc, dt_error *err)
+{
+    if (rc == 0) return dt_out_file_commit(v, err);
+    dt_out_file_abandon(v);
+    return -1;
+}
+
+static int particle_arrays(dt_out_file *v, const dt_particles_view *p, const int *contacts, const double *speed,
+                           dt_error *err)
+{
+    const int n = p->count;
+    FILE *f = v->f;
+    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n"
+               "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n", n, n);
+    int rc = integers(v, "Int32", "id", n, index_of, NULL, err);
+    if (rc == 0) rc = doubles(v, "radius", n, 1, (const double *const[]){p->radius}, err);
+    if (rc == 0) rc = doubles(v, "velocity", n, 3, (const double *const[]){p->vx, p->vy, p->vz}, err);
+    if (rc == 0) rc = doubles(v, "speed", n, 1, (const double *const[]){speed}, err);
+    if (rc == 0) rc = doubles(v, "angular_velocity", n, 3, (const double *const[]){p->wx, p->wy, p->wz}, err);
+    if (rc == 0) rc = doubles(v, "force", n, 3, (const double *const[]){p->fx, p->fy, p->fz}, err);
+    if (rc == 0) rc = integers(v, "Int32", "material", n, int32_at, p->material, err);
+    if (rc == 0) rc = integers(v, "Int32", "contact_count", n, int_at, contacts, err);
+    if (rc) return rc;
+    fputs("      </PointData>\n      <Points>\n", f);
+    rc = doubles(v, "position", n, 3, (const double *const[]){p->px, p->py, p->pz}, err);
+    if (rc) return rc;
+    fputs("      </Points>\n      <Cells>\n", f);
+    rc = integers(v, "Int64", "connectivity", n, index_of, NULL, err);
+    if (rc == 0) rc = integers(v, "Int64", "offsets", n, index_plus_one, NULL, err);
+    if (rc == 0) rc = integers(v, "UInt8", "types", n, vertex_type, NULL, err);
+    if (rc == 0) fputs("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
+    return rc;
 }
 
 int dt_vtk_write_particles(const dt_world *world, const char *vtu_path, dt_error *err)
 {
     const dt_particles_view view = dt_world_particles(world), *p = &view;
     const int n = p->count;
-    int *contacts = malloc(sizeof(int) * (size_t)(n ? n : 1));
-    if (!contacts) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for %d particles", vtu_path, n);
+    /* contact counts, then the speeds */
+    void *buffer = malloc((sizeof(int) + sizeof(double)) * (size_t)(n ? n : 1));
+    if (!buffer) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for %d particles", vtu_path, n);
+    double *speed = buffer;
+    int *contacts = (int *)(speed + (n ? n : 1));
     dt_world_contact_counts(world, contacts);
+    for (int k = 0; k < n; k++) speed[k] = sqrt(p->vx[k] * p->vx[k] + p->vy[k] * p->vy[k] + p->vz[k] * p->vz[k]);
     dt_out_file v;
-    if (begin_file(&v, vtu_path, "UnstructuredGrid", world, err)) {
-        free(contacts);
-        return -1;
-    }
-    FILE *f = v.f;
-    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n"
-               "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n", n, n);
-    integers(f, "Int32", "id", n, index_of, NULL);
-    doubles(f, "radius", n, 1, (const double *const[]){p->radius});
-    doubles(f, "velocity", n, 3, (const double *const[]){p->vx, p->vy, p->vz});
-    doubles(f, "angular_velocity", n, 3, (const double *const[]){p->wx, p->wy, p->wz});
-    integers(f, "Int32", "contact_count", n, int_at, contacts);
-    fputs("      </PointData>\n      <Points>\n", f);
-    doubles(f, "position", n, 3, (const double *const[]){p->px, p->py, p->pz});
-    fputs("      </Points>\n      <Cells>\n", f);
-    integers(f, "Int64", "connectivity", n, index_of, NULL);
-    integers(f, "Int64", "offsets", n, index_plus_one, NULL);
-    integers(f, "UInt8", "types", n, vertex_type, NULL);
-    fputs("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
-    free(contacts);
-    return dt_out_file_commit(&v, err);
+    int rc = begin_file(&v, vtu_path, "UnstructuredGrid", world, err);
+    if (rc == 0) rc = end_file(&v, particle_arrays(&v, p, contacts, speed, err), err);
+    free(buffer);
+    return rc;
 }
 
 /* ---- walls ---------------------------------------------------------------- */
@@ -198,18 +236,21 @@ int dt_vtk_write_walls(const dt_world *world, const char *vtp_path, dt_error *er
         free(buffer);
         return -1;
     }
-    FILE *f = out.f;
-    fprintf(f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
-               "NumberOfPolys=\"%d\">\n      <CellData>\n", 4 * m, m);
-    integers(f, "Int32", "wall", m, index_of, NULL);
-    integers(f, "Int32", "infinite_plane", m, int_at, infinite);
-    doubles(f, "velocity", m, 3, (const double *const *)velocity);
-    fputs("      </CellData>\n      <Points>\n", f);
-    doubles(f, "position", 4 * m, 3, (const double *const *)corners);
-    fputs("      </Points>\n      <Polys>\n", f);
-    integers(f, "Int64", "connectivity", 4 * m, index_of, NULL);
-    integers(f, "Int64", "offsets", m, quad_end, NULL);
-    fputs("      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", f);
+    fprintf(out.f, "    <Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
+                   "NumberOfPolys=\"%d\">\n      <CellData>\n", 4 * m, m);
+    int rc = integers(&out, "Int32", "wall", m, index_of, NULL, err);
+    if (rc == 0) rc = integers(&out, "Int32", "infinite_plane", m, int_at, infinite, err);
+    if (rc == 0) rc = doubles(&out, "velocity", m, 3, (const double *const *)velocity, err);
+    if (rc == 0) {
+        fputs("      </CellData>\n      <Points>\n", out.f);
+        rc = doubles(&out, "position", 4 * m, 3, (const double *const *)corners, err);
+    }
+    if (rc == 0) {
+        fputs("      </Points>\n      <Polys>\n", out.f);
+        rc = integers(&out, "Int64", "connectivity", 4 * m, index_of, NULL, err);
+    }
+    if (rc == 0) rc = integers(&out, "Int64", "offsets", m, quad_end, NULL, err);
+    if (rc == 0) fputs("      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", out.f);
     free(buffer);
-    return dt_out_file_commit(&out, err);
+    return end_file(&out, rc, err);
 }

@@ -1,7 +1,9 @@
 /*
-** A run as a VTK time series (include/demtrace/vtk.h): every `every` steps
-** one particle file and one wall file, and series.pvd listing them with
-** their times, which ParaView opens as one animated data set.
+** A run as two VTK time series (include/demtrace/vtk.h): every `every`
+** steps one particle file and one wall file, and particles.pvd and
+** walls.pvd listing them with their times. Two collections rather than one
+** with two parts, so that ParaView shows the spheres and the walls as two
+** objects, each coloured and shown on its own.
 **
 ** Each state comes from the trace: the snapshot at or before the step,
 ** stepped forward. Going through the steps in order, the world is carried
@@ -35,7 +37,13 @@ static int world_at(dt_trace *trace, int64_t run, uint64_t step, dt_world **worl
     return *world ? 0 : -1;
 }
 
-static int write_state(const dt_world *world, const char *dir, FILE *pvd, dt_error *err)
+/* One collection file: its opening, a data set per state, its closing. */
+static const char pvd_head[] = "<?xml version=\"1.0\"?>\n"
+                               "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                               "header_type=\"UInt64\">\n  <Collection>\n";
+static const char pvd_tail[] = "  </Collection>\n</VTKFile>\n";
+
+static int write_state(const dt_world *world, const char *dir, FILE *particles_pvd, FILE *walls_pvd, dt_error *err)
 {
     char particles[4096], walls[4096];
     unsigned long long step = (unsigned long long)dt_world_step_index(world);
@@ -43,9 +51,8 @@ static int write_state(const dt_world *world, const char *dir, FILE *pvd, dt_err
     snprintf(walls, sizeof walls, "%s/walls_%09llu.vtp", dir, step);
     if (dt_vtk_write_particles(world, particles, err) || dt_vtk_write_walls(world, walls, err)) return -1;
     double t = dt_world_time(world);
-    fprintf(pvd, "    <DataSet timestep=\"%.17g\" group=\"\" part=\"0\" file=\"particles_%09llu.vtu\"/>\n"
-                 "    <DataSet timestep=\"%.17g\" group=\"\" part=\"1\" file=\"walls_%09llu.vtp\"/>\n",
-            t, step, t, step);
+    fprintf(particles_pvd, "    <DataSet timestep=\"%.17g\" file=\"particles_%09llu.vtu\"/>\n", t, step);
+    fprintf(walls_pvd, "    <DataSet timestep=\"%.17g\" file=\"walls_%09llu.vtp\"/>\n", t, step);
     return 0;
 }
 
@@ -62,21 +69,23 @@ int dt_vtk_write_series(dt_trace *trace, int64_t run, uint64_t every, const char
     memset(out, 0, sizeof *out);
     out->every = every;
     if (dt_make_folder(dir, err)) return -1;
-    char pvd_path[4096];
-    snprintf(pvd_path, sizeof pvd_path, "%s/series.pvd", dir);
-    dt_out_file pvd_file;
-    if (dt_out_file_open(&pvd_file, pvd_path, "the series", err)) return -1;
-    FILE *pvd = pvd_file.f;
-    fputs("<?xml version=\"1.0\"?>\n"
-          "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-          "  <Collection>\n", pvd);
+    char path[2][4096];
+    snprintf(path[0], sizeof path[0], "%s/particles.pvd", dir);
+    snprintf(path[1], sizeof path[1], "%s/walls.pvd", dir);
+    dt_out_file pvd[2];
+    if (dt_out_file_open(&pvd[0], path[0], "the series", err)) return -1;
+    if (dt_out_file_open(&pvd[1], path[1], "the series", err)) {
+        dt_out_file_abandon(&pvd[0]);
+        return -1;
+    }
+    for (int k = 0; k < 2; k++) fputs(pvd_head, pvd[k].f);
     dt_world *world = NULL;
     dt_scene scene;
     dt_scene_init(&scene);
     int rc = 0;
     for (uint64_t step = 0; rc == 0; step = step + every < last ? step + every : last) {
         rc = world_at(trace, run, step, &world, &scene, err);
-        if (rc == 0) rc = write_state(world, dir, pvd, err);
+        if (rc == 0) rc = write_state(world, dir, pvd[0].f, pvd[1].f, err);
         if (rc == 0) {
             if (out->steps++ == 0) out->first = step;
             out->last = step;
@@ -85,8 +94,10 @@ int dt_vtk_write_series(dt_trace *trace, int64_t run, uint64_t every, const char
     }
     dt_world_destroy(world);
     dt_scene_free(&scene);
-    fputs("  </Collection>\n</VTKFile>\n", pvd);
-    if (rc == 0) return dt_out_file_commit(&pvd_file, err);
-    dt_out_file_abandon(&pvd_file);
+    for (int k = 0; k < 2; k++) fputs(pvd_tail, pvd[k].f);
+    if (rc == 0) rc = dt_out_file_commit(&pvd[0], err);
+    if (rc == 0) return dt_out_file_commit(&pvd[1], err);
+    dt_out_file_abandon(&pvd[0]);
+    dt_out_file_abandon(&pvd[1]);
     return rc;
 }
