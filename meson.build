@@ -76,14 +76,15 @@ demtrace_dep = declare_dependency(link_with : libdemtrace,
 # position-independent: meson's b_staticpic), for programs that link
 # demtrace dynamically; the command and the tests link the archive. Not in
 # the libFuzzer build, whose coverage hooks only a harness's link provides.
+libdemtrace_linked = libdemtrace
 if not get_option('fuzz')
   assert(get_option('b_staticpic'), 'the shared library reuses the archive\'s objects: needs b_staticpic=true')
-  libdemtrace_shared = shared_library('demtrace', objects : libdemtrace.extract_all_objects(recursive : true),
+  libdemtrace_linked = shared_library('demtrace', objects : libdemtrace.extract_all_objects(recursive : true),
     dependencies : deps, version : meson.project_version(), install : true)
 endif
 # pkg-config --cflags --libs demtrace; the dependencies are Requires.private,
 # what a static link needs.
-import('pkgconfig').generate(get_option('fuzz') ? libdemtrace : libdemtrace_shared,
+import('pkgconfig').generate(libdemtrace_linked,
   name : 'demtrace', description : 'deterministic DEM engine and its trace toolkit',
   requires_private : ['sqlite3', 'libxxhash', 'libzstd', 'jansson', 'zlib'], libraries_private : ['-lm', '-pthread'])
 
