@@ -10,12 +10,14 @@ except ImportError:
     sys.exit("figures: matplotlib is missing; install Debian's python3-matplotlib (bash scripts/setup.sh) "
              "and run under /usr/bin/python3")
 
-from . import audit, collisions, drawdown, growth, plot, report, rolling, scaling
+from . import audit, collisions, drawdown, growth, peerseries, plot, report, rolling, scaling
 from .csvfile import CsvError
 from .outfile import OutFileError
 from .tracedb import Trace, TraceError
 
 EXAMPLE = "PYTHONPATH=scripts /usr/bin/python3 -m figures"
+PEER_HELP = ("a peer code's run of the same scene, a dump through demtrace import --csv, drawn beside the "
+             "runs (repeatable; docs/figures.md, \"Peer series\")")
 
 
 def with_trace(draw):
@@ -34,9 +36,10 @@ def with_trace(draw):
 COMMANDS = {
     "collisions": ("scenes A and B: normal force against time and overlap, overlap and velocity against time",
                    "a.db docs/figures/A-hertz.png --cases hertz",
-                   with_trace(lambda t, runs, a: collisions.draw(t, runs, a.cases))),
+                   with_trace(lambda t, runs, a: collisions.draw(t, runs, a.cases, peerseries.load(a.peer, runs)))),
     "rolling": ("scene C: angular velocity and rolling torque per mu_r, with the rigid-body line",
-                "c.db docs/figures/C-rolling.png", with_trace(lambda t, runs, a: rolling.draw(t, runs))),
+                "c.db docs/figures/C-rolling.png",
+                with_trace(lambda t, runs, a: rolling.draw(t, runs, peerseries.load(a.peer, runs)))),
     "drawdown": ("scene D: side view of the final state with the repose images, windows, edges, fits, angles",
                  "out/D-pellets.db docs/figures/D-pellets.png --demtrace build/src/cli/demtrace",
                  with_trace(lambda t, runs, a: drawdown.draw(t, runs, a.demtrace))),
@@ -64,6 +67,8 @@ def parser():
             c.add_argument("--run", type=int, default=0, help="only this run (default: every run that applies)")
         if name == "collisions":
             c.add_argument("--cases", help="only the cases whose name starts with this (e.g. hertz)")
+        if name in ("collisions", "rolling"):
+            c.add_argument("--peer", action="append", default=[], metavar="LABEL=SERIES.csv", help=PEER_HELP)
         if name == "drawdown":
             c.add_argument("--demtrace", help="the demtrace binary that exports the final state "
                            "(default: $DEMTRACE, else build/src/cli/demtrace)")
@@ -75,6 +80,7 @@ def parser():
     r.add_argument("trace", metavar="TRACE")
     r.add_argument("--output", default="report.html", help="the HTML file (default report.html)")
     r.add_argument("--demtrace", help="the demtrace binary (for the draw-down's final state)")
+    r.add_argument("--peer", action="append", default=[], metavar="LABEL=SERIES.csv", help=PEER_HELP)
     return p
 
 
@@ -83,7 +89,7 @@ def main(argv):
     name = "demtrace report" if args.command == "report" else f"figures {args.command}"
     try:
         if args.command == "report":
-            size = report.write(args.trace, args.output, args.demtrace)
+            size = report.write(args.trace, args.output, args.demtrace, args.peer)
             print(f"{args.output}: report of {args.trace} ({size // 1024} KiB)")
         else:
             plot.save(COMMANDS[args.command][2](args), args.output)

@@ -1,7 +1,9 @@
 """Scenes A and B (two spheres colliding): the normal force, elastic and
 total, against time and against the overlap ratio delta/R; the overlap and
 the velocities against time. One colour per case (the levels of the scene);
-the time axis is cut to the contacts, with a margin."""
+the time axis is cut to the contacts, with a margin. A peer code's imported
+series (peerseries.py) is drawn dotted beside them: its total normal force
+(a dump has no elastic part), overlap and velocities."""
 from . import plot
 from .tracedb import require_runs
 
@@ -37,8 +39,9 @@ def clip(series, t0, t1):
     return [t for t, _ in kept], [v for _, v in kept]
 
 
-def draw(trace, runs=None, cases=None):
-    """cases: only the runs whose case name starts with this prefix."""
+def draw(trace, runs=None, cases=None, peers=()):
+    """cases: only the runs whose case name starts with this prefix; peers:
+    PeerSeries to draw beside them."""
     runs = [r for r in (runs or trace.runs()) if not cases or r.case_name.startswith(cases)]
     runs = require_runs(trace, [r for r in runs if applies(trace, r)],
                         "no run with the contact.normal_force, normal_elastic_force and overlap_ratio series; "
@@ -59,6 +62,16 @@ def draw(trace, runs=None, cases=None):
         d_t.plot(ms, ratio, color=colour, lw=1.2)
         for name, style in zip(velocity_names(s), ["-", "--", ":", "-."]):
             v_t.plot(ms, s[name][1], color=colour, lw=1.0, ls=style)
+    for peer, colour in zip(peers, plot.PEER_COLOURS):
+        s = {n: clip((peer.times, v), t0, t1) for n, v in peer.series.items()}
+        (times, total), (_, ratio) = s[TOTAL], s[OVERLAP]
+        ms = [1e3 * t for t in times]
+        f_t.plot(ms, total, color=colour, label=f"{peer.label} (total)", **plot.PEER_STYLE)
+        f_d.plot(ratio, total, color=colour, **plot.PEER_STYLE)
+        d_t.plot(ms, ratio, color=colour, **plot.PEER_STYLE)
+        for name in velocity_names(data[runs[0].id]):  # the components the runs' probes hold
+            if name in s:
+                v_t.plot(ms, s[name][1], color=colour, **plot.PEER_STYLE)
     scene = runs[0].scene_name
     f_t.set(title=f"{scene}: normal force (solid elastic, dashed total)", xlabel="time (ms)", ylabel="force (N)")
     f_d.set(title="normal force against overlap", xlabel="overlap ratio δ/R", ylabel="force (N)")

@@ -33,6 +33,8 @@ def read_columns(path, required):
                         raise CsvError(f"{path}:{line}: column {c}: expected a number, got {row[c]!r}")
     except OSError as e:
         raise CsvError(f"{path}: cannot read it: {e.strerror}")
+    except (UnicodeDecodeError, csv.Error):
+        raise CsvError(f"{path}: not a CSV (not text); expected a CSV with the columns {','.join(required)}")
     if not columns[required[0]]:
         raise CsvError(f"{path}: no rows after the header; expected at least one")
     return columns

@@ -37,3 +37,9 @@ def save(fig, path):
 def colours(count):
     cmap = plt.get_cmap("viridis" if count > 10 else "tab10")
     return [cmap(k / max(count - 1, 1)) if count > 10 else cmap(k) for k in range(count)]
+
+
+# A peer code's curves (peerseries.py): dotted, in colours the runs' palette
+# gives last, so they stand apart from the runs beside them.
+PEER_COLOURS = ["black", "#d62728", "#8c564b"]
+PEER_STYLE = {"ls": ":", "lw": 1.6}

@@ -7,14 +7,17 @@ Which figures: every family whose KPIs the runs hold (collisions.applies,
 rolling.applies, drawdown.applies), the audit spread for a trace of several
 runs with final KPIs, and the remaining KPI series in one generic figure. A
 figure that cannot be drawn is replaced by a line saying why, so a partial
-trace still gets its page."""
+trace still gets its page. Peer series (--peer LABEL=SERIES.csv, a LIGGGHTS
+or LAMMPS dump through `demtrace import --csv`; peerseries.py) get a table
+of their own and are drawn in the collisions and rolling figures beside the
+runs."""
 import base64
 import html
 import math
 import os
 import sys
 
-from . import audit, collisions, drawdown, outfile, plot, rolling, series
+from . import audit, collisions, drawdown, outfile, peerseries, plot, rolling, series
 from .tracedb import Trace, TraceError
 
 STYLE = """
@@ -102,23 +105,48 @@ def series_table(trace, runs):
             f'{"".join(rows)}</table></div>')
 
 
+def peer_table(peers):
+    """Each peer series' largest |value| (signed) and last value, like the
+    runs' series table; data-value holds the exact double."""
+    if not peers:
+        return ""
+    names = list(dict.fromkeys(n for p in peers for n in p.names()))
+    head = "".join(f"<th>{e(p.label)} peak</th><th>last</th>" for p in peers)
+    rows = []
+    for name in names:
+        cells = []
+        for p in peers:
+            values = [v for v in p.series.get(name, []) if math.isfinite(v)]
+            if values:
+                peak = max(values, key=abs)
+                cells.append(f'<td data-peer="{e(p.label)}" data-value="{peak!r}">{number(peak)}</td>'
+                             f'<td data-peer="{e(p.label)}" data-value="{values[-1]!r}">{number(values[-1])}</td>')
+            else:
+                cells.append("<td>-</td><td>-</td>")
+        rows.append(f'<tr data-series="{e(name)}"><td>{e(name)}</td>{"".join(cells)}</tr>')
+    sources = ", ".join(f"{e(p.label)}: <code>{e(p.path)}</code>" for p in peers)
+    return (f"<h2>Peer series</h2><p>Imported with <code>demtrace import --csv</code> ({sources}); times are "
+            f"steps × the runs' time step.</p>"
+            f'<div class="wide"><table id="peers"><tr><th>series</th>{head}</tr>{"".join(rows)}</table></div>')
+
+
 def embedded(name, caption, fig):
     data = base64.b64encode(plot.png_bytes(fig)).decode("ascii")
     return (f'<figure><img id="fig-{name}" alt="{e(caption)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{e(caption)}</figcaption></figure>")
 
 
-def figures(trace, runs, demtrace):
+def figures(trace, runs, demtrace, peers=()):
     """(name, caption, draw) of every figure that applies to these runs."""
     out = []
     covered = set()
     if any(collisions.applies(trace, r) for r in runs):
         out.append(("collisions", "normal force, overlap and velocities of every case",
-                    lambda: collisions.draw(trace, runs)))
+                    lambda: collisions.draw(trace, runs, peers=peers)))
         covered |= {collisions.ELASTIC, collisions.TOTAL, collisions.OVERLAP}
     if any(rolling.applies(trace, r) for r in runs):
         out.append(("rolling", "angular velocity and rolling torque against the rigid body",
-                    lambda: rolling.draw(trace, runs)))
+                    lambda: rolling.draw(trace, runs, peers=peers)))
         covered |= {rolling.OMEGA, rolling.TORQUE}
     if any(drawdown.applies(trace, r) for r in runs):
         out.append(("drawdown", "side view of the final state with the angle-of-repose images and fits",
@@ -134,16 +162,18 @@ def figures(trace, runs, demtrace):
     return out
 
 
-def page(trace, demtrace=None, warn=None):
+def page(trace, demtrace=None, warn=None, peer_specs=()):
     runs = trace.runs()
     if not runs:
         raise TraceError(f"{trace.path}: the trace holds no run; expected a trace written by demtrace run")
+    peers = peerseries.load(peer_specs, runs)
     parts = [f"<h1>demtrace report: {e(os.path.basename(trace.path))}</h1>",
              f"<p>{len(runs)} run{'s' if len(runs) > 1 else ''} of {e(runs[0].scene_name)} in "
              f"<code>{e(trace.path)}</code>.</p>",
              "<h2>Runs</h2>", identity_table(runs),
-             "<h2>Final KPIs</h2>", kpi_table(trace, runs), series_table(trace, runs), "<h2>Figures</h2>"]
-    for name, caption, draw in figures(trace, runs, demtrace):
+             "<h2>Final KPIs</h2>", kpi_table(trace, runs), series_table(trace, runs), peer_table(peers),
+             "<h2>Figures</h2>"]
+    for name, caption, draw in figures(trace, runs, demtrace, peers):
         try:
             parts.append(embedded(name, caption, draw()))
         except TraceError as err:
@@ -157,10 +187,11 @@ def page(trace, demtrace=None, warn=None):
             f"<body>\n{chr(10).join(parts)}\n</body></html>\n")
 
 
-def write(trace_path, output, demtrace=None):
+def write(trace_path, output, demtrace=None, peer_specs=()):
     trace = Trace(trace_path)
     try:
-        text = page(trace, demtrace, warn=lambda m: print(f"demtrace report: {m}", file=sys.stderr))
+        text = page(trace, demtrace, warn=lambda m: print(f"demtrace report: {m}", file=sys.stderr),
+                    peer_specs=peer_specs)
     finally:
         trace.close()
     try:

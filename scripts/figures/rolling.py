@@ -6,7 +6,9 @@ After the tilt at t_tilt the gravity has a tangential part g_t besides the
 normal g_n. Rolling without slip, while mu_r < g_t / g_n:
     d omega / dt = (5/7) (g_t - mu_r g_n) / R,   rolling torque mu_r R m g_n;
 otherwise the sphere stays at rest and the rolling torque balances the
-friction's, R m g_t. Every constant comes from the run's scene text."""
+friction's, R m g_t. Every constant comes from the run's scene text. A peer
+code's imported series (peerseries.py) adds its |omega| dotted; a dump
+carries no rolling torque."""
 import math
 
 from . import plot
@@ -47,7 +49,7 @@ def analytical(run, times):
     return omega, [torque if t > t_tilt else 0.0 for t in times]
 
 
-def draw(trace, runs=None):
+def draw(trace, runs=None, peers=()):
     runs = require_runs(trace, [r for r in (runs or trace.runs()) if applies(trace, r)],
                         f"no run with the {OMEGA} and {TORQUE} series; expected a trace of scene C")
     fig, ((w_ax, m_ax),) = plot.figure(1, 2, 10, 4.2)
@@ -60,6 +62,8 @@ def draw(trace, runs=None):
         w_ax.plot(times, exact_omega, color="black", lw=0.8, ls="--")
         m_ax.plot(times, [1e6 * m for m in torque], color=colour, lw=2.2, alpha=0.6, label=run.label)
         m_ax.plot(times, [1e6 * m for m in exact_torque], color="black", lw=0.8, ls="--")
+    for peer, colour in zip(peers, plot.PEER_COLOURS):
+        w_ax.plot(peer.times, peer.series[OMEGA], color=colour, label=peer.label, **plot.PEER_STYLE)
     t_tilt = constants(runs[0])[3]
     w_ax.set(title=f"{runs[0].scene_name}: angular velocity (dashed: rigid body)", xlabel="time (s)",
              ylabel="|ω| (deg/s)")

@@ -1,12 +1,16 @@
 """demtrace against its peers, LIGGGHTS and LAMMPS (docs/peers.md): decks,
 runs, dump import and the one post-processing both codes' curves go
 through. Used by scripts/peer/run-peer.py and tests/cli/test_peer.py.
-Standard library only; Debian's /usr/bin/python3."""
+Standard library only; Debian's /usr/bin/python3. The probes of a dump are the
+figures package's (scripts/figures/peerseries.py), which draws them too."""
 import csv
-import math
 import os
 import shutil
 import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from figures import peerseries  # noqa: E402  (the dump's probes: one definition, the figures' too)
 
 PROGRAMS = {"liggghts": ("liggghts", "liggghts"), "lammps": ("lmp", "lammps")}  # code: (program, package)
 
@@ -77,31 +81,13 @@ def read_csv(path):
 
 def peer_probes(series, kind):
     """The quantities demtrace's probes give, from a dump series (demtrace
-    import --csv): the watched contact is particle 0 with particle 1 (A, B)
-    or with the plane z = 0 (C)."""
-    out = {k: [] for k in ("overlap_ratio", "normal_force", "tangential_force", "vx", "vy", "omega_deg")}
-    for k in range(len(series["step"])):
-        p0 = [series[f"particle[0].{c}"][k] for c in "xyz"]
-        f0 = [series[f"particle[0].f{c}"][k] for c in "xyz"]
-        r0 = series["particle[0].radius"][k]
-        if kind == "C":
-            n, overlap = [0.0, 0.0, -1.0], r0 - p0[2]
-        else:
-            p1 = [series[f"particle[1].{c}"][k] for c in "xyz"]
-            d = [b - a for a, b in zip(p0, p1)]
-            dist = math.sqrt(sum(c * c for c in d))
-            n, overlap = [c / dist for c in d], series["particle[1].radius"][k] + r0 - dist
-        touching = overlap > 0
-        fn = -sum(a * b for a, b in zip(f0, n)) if touching else 0.0  # repulsive > 0 (no gravity in A, B)
-        ft = [a + fn * b for a, b in zip(f0, n)]
-        out["overlap_ratio"].append(overlap / r0 if touching else 0.0)
-        out["normal_force"].append(fn)
-        out["tangential_force"].append(math.sqrt(sum(c * c for c in ft)) if touching else 0.0)
-        out["vx"].append(series["particle[0].vx"][k])
-        out["vy"].append(series["particle[0].vy"][k])
-        w = [series[f"particle[0].omega{c}"][k] for c in "xyz"]
-        out["omega_deg"].append(math.degrees(math.sqrt(sum(c * c for c in w))))
-    return out
+    import --csv), by the figures' definition (scripts/figures/peerseries.py):
+    the watched contact is particle 0 with particle 1 (A, B) or with the
+    plane z = 0 (C)."""
+    p = peerseries.probes(series, pair=kind != "C")
+    return {"overlap_ratio": p[peerseries.OVERLAP], "normal_force": p[peerseries.NORMAL],
+            "tangential_force": p[peerseries.TANGENTIAL], "vx": p["particle[0].vx"], "vy": p["particle[0].vy"],
+            "omega_deg": p[peerseries.OMEGA]}
 
 
 def demtrace_probes(series):

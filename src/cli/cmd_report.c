@@ -5,7 +5,7 @@
 **
 ** The command checks the trace itself (the library's messages name the
 ** file), finds the package and the interpreter, and runs
-**   PYTHON -m figures report TRACE --output OUT --demtrace THIS-BINARY
+**   PYTHON -m figures report TRACE --output OUT --demtrace THIS-BINARY [--peer LABEL=SERIES.csv]...
 ** with PYTHONPATH set to the scripts folder: $DEMTRACE_SCRIPTS, else the
 ** installed data folder found from the command's own path
 ** (DT_SCRIPTS_FROM_BINDIR, "../share/demtrace" by default), else, for a
@@ -29,7 +29,7 @@
 #include <unistd.h>
 
 const char dt_cmd_report_usage[] =
-    "usage: demtrace report TRACE.db [--output REPORT.html]\n"
+    "usage: demtrace report TRACE.db [--output REPORT.html] [--peer LABEL=SERIES.csv ...]\n"
     "\n"
     "Writes one self-contained HTML page (figures embedded as PNG) with the\n"
     "runs' identity, their final KPIs side by side, the figures that apply\n"
@@ -39,9 +39,15 @@ const char dt_cmd_report_usage[] =
     "in the installed data folder (PREFIX/share/demtrace); $DEMTRACE_PYTHON and\n"
     "$DEMTRACE_SCRIPTS override the interpreter and the scripts folder.\n"
     "Default output: report.html.\n"
+    "  --peer LABEL=SERIES.csv  a peer code's run of the same scene (a LIGGGHTS or\n"
+    "                      LAMMPS dump through demtrace import --csv): its series\n"
+    "                      in a table and drawn beside the runs in the collision\n"
+    "                      and rolling figures; repeatable\n"
     "\n"
-    "example:\n"
-    "  demtrace report out/audit-reduced.db --output audit.html\n";
+    "examples:\n"
+    "  demtrace report out/audit-reduced.db --output audit.html\n"
+    "  demtrace import out.dump --code liggghts --csv a-liggghts.csv\n"
+    "  demtrace report a.db --peer LIGGGHTS=a-liggghts.csv\n";
 
 /* Whether `folder` holds the figures package. */
 static bool has_package(const char *folder)
@@ -59,8 +65,8 @@ static int scripts_folder(const char *self, char *out)
     if (given && given[0]) {
         snprintf(out, PATH_MAX, "%s", given);
         if (has_package(out)) return 0;
-        fprintf(stderr, "demtrace report: %s/figures/report.py: not found; set DEMTRACE_SCRIPTS to a folder "
-                "holding the figures package (the source's scripts/)\n", out);
+        fprintf(stderr, "demtrace report: %s/figures/report.py: not found; set DEMTRACE_SCRIPTS to the scripts "
+                "folder of the demtrace source\n", out);
         return -1;
     }
     const char *slash = strrchr(self, '/');
@@ -118,7 +124,8 @@ static int run_python(const char *python, const char *scripts, char *const argv[
 int dt_cmd_report(int argc, char **argv)
 {
     const char *output = "report.html";
-    const dt_arg table[] = {{"--output", DT_ARG_STRING, &output, 0}};
+    dt_arg_list peers = {0};
+    const dt_arg table[] = {{"--output", DT_ARG_STRING, &output, 0}, {"--peer", DT_ARG_LIST, &peers, 0}};
     const char *positional[1];
     int positional_count;
     dt_error err = {0};
@@ -141,7 +148,18 @@ int dt_cmd_report(int argc, char **argv)
                 "(bash scripts/setup.sh) or set DEMTRACE_PYTHON\n", python);
         return 2;
     }
-    char *args[] = {(char *)python, "-m", "figures", "report", (char *)positional[0], "--output", (char *)output,
-                    n > 0 ? "--demtrace" : NULL, self, NULL};
+    /* PYTHON -m figures report TRACE --output OUT [--demtrace SELF] [--peer SPEC]... */
+    char *args[10 + 2 * DT_ARG_LIST_MAX] = {(char *)python, "-m", "figures", "report", (char *)positional[0],
+                                            "--output", (char *)output};
+    int count = 7;
+    if (n > 0) {
+        args[count++] = "--demtrace";
+        args[count++] = self;
+    }
+    for (int k = 0; k < peers.count; k++) {
+        args[count++] = "--peer";
+        args[count++] = (char *)peers.items[k];
+    }
+    args[count] = NULL;
     return run_python(python, scripts, args);
 }

@@ -9,7 +9,7 @@ import re
 import shutil
 import subprocess
 
-from clitest import main, read_csv, report, run, scene, skip
+from clitest import SOURCE, main, read_csv, report, rows, run, scene, skip
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
@@ -211,6 +211,38 @@ def test_lammps_deck_runs_and_agrees(tmp):
     ours = max(demtrace_series(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")["contact.normal_force"])
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
+
+
+def test_report_draws_a_liggghts_series_beside_the_run(tmp):
+    """report --peer: scene A's LIGGGHTS dump, imported, in the report's
+    peer table (its peak normal force that of the dump's forces, which the
+    liggghts convention's run repeats to 1e-12) and in the collision figure;
+    figures collisions --peer draws it too."""
+    need_peer("liggghts")
+    folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1")
+    run_peer("liggghts", folder)
+    series_csv = os.path.join(tmp, "liggghts.csv")
+    run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--csv", series_csv)
+    trace, page = os.path.join(tmp, "a.db"), os.path.join(tmp, "a.html")
+    run("run", scene("A-normal-collision.json"), "--case", "hertz-e0.1", "--set", "convention=liggghts",
+        "--trace", trace, "--quiet")
+    run("report", trace, "--output", page, "--peer", f"LIGGGHTS={series_csv}")
+    text = open(page).read()
+    row = re.search(r'<tr data-series="contact.normal_force">(.*?)</tr>', text.split('id="peers"', 1)[1]).group(1)
+    peak = float(re.search(r'data-peer="LIGGGHTS" data-value="([^"]+)"', row).group(1))
+    theirs = peer_peak(read_csv(series_csv))
+    ours = max(v for (v,) in rows(trace, "SELECT value FROM kpi_series WHERE name = 'contact.normal_force'"))
+    assert abs(peak - theirs) <= 1e-12 * theirs and abs(peak - ours) <= 1e-12 * ours, (peak, theirs, ours)
+    assert 'id="fig-collisions"' in text and "LIGGGHTS" in text.split('id="fig-collisions"', 1)[0]
+    report(f"report's LIGGGHTS peak normal force {peak!r} N, the run's {ours!r} N")
+    figure = os.path.join(tmp, "a.png")
+    proc = subprocess.run(["/usr/bin/python3", "-m", "figures", "collisions", trace, figure, "--peer",
+                           f"LIGGGHTS={series_csv}"], env=dict(os.environ, PYTHONPATH=os.path.join(SOURCE, "scripts")),
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and open(figure, "rb").read(8) == b"\x89PNG\r\n\x1a\n", proc.stderr
+    status, _, stderr = run("report", trace, "--output", page, "--peer", f"LIGGGHTS={trace}", check=False)
+    assert status == 2 and stderr.startswith(f"demtrace report: {trace}: not a CSV (not text); expected a CSV "
+                                             "with the columns step,particle[0].radius,"), stderr[:300]
 
 
 CLAMP = "interactions[0].clamp_normal_force=true"

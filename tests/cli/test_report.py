@@ -163,7 +163,7 @@ def test_report_errors(tmp):
     assert rc == 2 and err.strip() == f"demtrace report: {tmp}: cannot write the report: it is a folder", err
     assert os.listdir(tmp) == [], os.listdir(tmp)
     rc, out, _ = run("report", "--help")
-    assert rc == 0 and "example:\n  demtrace report out/audit-reduced.db --output audit.html" in out
+    assert rc == 0 and "examples:\n  demtrace report out/audit-reduced.db --output audit.html" in out
 
 
 if __name__ == "__main__":
