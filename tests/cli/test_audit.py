@@ -4,12 +4,14 @@ in the trace."""
 import json
 import math
 import os
-import re
 import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import main, report, run, scene  # noqa: E402
+from clitest import SOURCE, main, report, run, scene  # noqa: E402
+
+sys.path.insert(0, os.path.join(SOURCE, "python"))
+import demtrace  # noqa: E402
 
 # a 2000-particle layer dropped 6 cm onto the floor: many contacts per
 # particle within 2000 steps
@@ -91,9 +93,11 @@ def shell_scene(tmp):
 def test_a_row_with_more_contacts_than_a_batch_holds(tmp):
     shell = shell_scene(tmp)
     run("run", shell, "--steps", "5", "--trace", "shell.db", "--quiet", cwd=tmp)
-    run("export", "shell.db", "--step", "5", "--vtk", "shell.vtu", cwd=tmp)
-    counts = re.search(r'Name="contact_count"[^>]*>([^<]*)<', open(os.path.join(tmp, "shell.vtu")).read())
-    contacts = int(counts.group(1).split()[0])
+    # particle 0's live contacts in the last snapshot (the Python package's decoding)
+    with demtrace.Trace(os.path.join(tmp, "shell.db")) as trace:
+        snap = trace.snapshot(1, 5)
+    pairs = snap.pair_contacts
+    contacts = int((pairs["i"] == 0).sum() + (pairs["j"] == 0).sum() + (snap.wall_contacts["i"] == 0).sum())
     report(f"particle 0: {contacts} contacts at step 5")
     assert contacts > 128, contacts
     _, out, _ = run("audit", shell, "--steps", "50", "--threads", "1,2,3", "--modes", "det",
