@@ -126,5 +126,5 @@ static const dt_batch_law law_table[DT_CONVENTION_COUNT][2][2] = {
 
 dt_batch_law dt_batch_law_for(const dt_world *world)
 {
-    return law_table[world->scene->convention][world->has_eepa][world->has_rolling];
+    return law_table[world->convention][world->has_eepa][world->has_rolling];
 }

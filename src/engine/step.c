@@ -78,7 +78,7 @@ int dt_world_prepare_forces(dt_world *world, uint64_t eval_step, dt_error *err)
 {
     double t = (double)eval_step * world->dt;
     dt_walls_update(world, t);
-    dt_gravity_at(world->scene, t, world->gravity);
+    dt_gravity_at(world, t, world->gravity);
     if (world->needs_rebuild || lists_outdated(world)) {
         if (dt_neighbour_rebuild(world, err))
             return dt_error_prefix(err, "step %llu (t = %.9g s): ", (unsigned long long)eval_step, t);
@@ -92,7 +92,7 @@ int dt_world_step(dt_world *world, dt_error *err)
     const dt_integrator *integrator = world->integrator;
     uint64_t eval_step = integrator->forces_after_drift ? world->step + 1 : world->step;
     double t_eval = (double)eval_step * world->dt;
-    dt_gravity_at(world->scene, t_eval, world->gravity);
+    dt_gravity_at(world, t_eval, world->gravity);
     if (integrator->before_forces || world->options.nondeterministic)
         dt_pool_run(world->pool, phase_before, world);
     if (dt_world_prepare_forces(world, eval_step, err)) {

@@ -244,7 +244,7 @@ static void describe_overlap(const dt_validity *v, const dt_world *world, const 
     char partner[96];
     if (m->other >= 0) snprintf(partner, sizeof partner, "particles %d and %d", m->particle, m->other);
     else snprintf(partner, sizeof partner, "particle %d and wall %d (%s)", m->particle, m->wall,
-                  world->walls[m->wall].def ? world->walls[m->wall].def->name : "");
+                  world->walls[m->wall].def.name);
     snprintf(out, (size_t)size, "%s overlap by %.6g m, %.4g of the smaller radius %.6g m",
              partner, m->value * r, m->value, r);
 }

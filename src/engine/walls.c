@@ -62,15 +62,15 @@ void dt_walls_update(dt_world *world, double t)
 {
     for (int w = 0; w < world->wall_count; w++) {
         dt_wall *wall = &world->walls[w];
-        dt_wall_kinematics(wall->def, t, wall->point, wall->velocity);
+        dt_wall_kinematics(&wall->def, t, wall->point, wall->velocity);
     }
 }
 
-void dt_gravity_at(const dt_scene *scene, double t, double g[3])
+void dt_gravity_at(const dt_world *world, double t, double g[3])
 {
     g[0] = g[1] = g[2] = 0;
-    for (int s = 0; s < scene->gravity_count; s++) {
-        if (t < scene->gravity[s].t_start) break;
-        for (int c = 0; c < 3; c++) g[c] = scene->gravity[s].g[c];
+    for (int s = 0; s < world->gravity_count; s++) {
+        if (t < world->gravity_schedule[s].t_start) break;
+        for (int c = 0; c < 3; c++) g[c] = world->gravity_schedule[s].g[c];
     }
 }

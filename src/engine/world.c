@@ -164,7 +164,7 @@ static int fill_walls(dt_world *world, dt_error *err)
     for (int w = 0; w < scene->wall_count; w++) {
         const dt_wall_def *d = &scene->walls[w];
         dt_wall *wall = &world->walls[w];
-        wall->def = d;
+        wall->def = *d;
         wall->kind = d->kind;
         memcpy(wall->normal, d->normal, sizeof wall->normal);
         memcpy(wall->axis_u, d->axis_u, sizeof wall->axis_u);
@@ -194,6 +194,9 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         return NULL;
     }
     world->scene = scene;
+    world->convention = scene->convention;
+    world->gravity_count = scene->gravity_count;
+    memcpy(world->gravity_schedule, scene->gravity, sizeof world->gravity_schedule);
     world->options = options ? *options : dt_default_run_options();
     if (world->options.threads < 1) world->options.threads = 1;
     world->dt = scene->time_step;

@@ -82,7 +82,13 @@ typedef struct dt_neighbour_grid {
 } dt_neighbour_grid;
 
 struct dt_world {
+    /* The scene the world was built from, for the run loop and its outputs
+    ** (dt_world_scene); the step reads only what the world copied of it:
+    ** the convention, the gravity schedule, the walls' motion. */
     const dt_scene *scene;
+    dt_convention convention;
+    int gravity_count;
+    dt_gravity_segment gravity_schedule[DT_MAX_GRAVITY_SEGMENTS];
     dt_run_options options;
     double dt;               /* s */
     uint64_t step;           /* steps taken; time = step * dt */
@@ -136,6 +142,7 @@ int dt_forces_evaluate(dt_world *world, bool keep_records);
 /* Forces restart at m g, torques at 0, for particles [begin, end). */
 void dt_gravity_only_range(dt_world *world, int begin, int end);
 void dt_walls_update(dt_world *world, double t);
-void dt_gravity_at(const dt_scene *scene, double t, double g[3]);
+/* Gravity at time t (s) from the world's copy of the scene's schedule. */
+void dt_gravity_at(const dt_world *world, double t, double g[3]);
 
 #endif

@@ -48,7 +48,7 @@ typedef struct dt_wall {
     double velocity[3];   /* current prescribed velocity */
     double ref_point[3];  /* point at the last neighbour-list build */
     int material;         /* -1: the particle's material */
-    const dt_wall_def *def;
+    dt_wall_def def;      /* the scene's, copied: its motion schedule */
 } dt_wall;
 
 int dt_particles_alloc(dt_particles *p, int count);

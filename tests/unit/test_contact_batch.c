@@ -185,12 +185,9 @@ static void batch_equals_scalar_law(void)
     int slid = 0, stuck = 0, clamped = 0, rolling_limited = 0, compared = 0;
     for (int convention = 0; convention < DT_CONVENTION_COUNT; convention++)
         for (int rolling = 0; rolling <= 1; rolling++) {
-            dt_scene scene;
-            memset(&scene, 0, sizeof scene);
-            scene.convention = (dt_convention)convention;
             dt_world world;
             memset(&world, 0, sizeof world);
-            world.scene = &scene;
+            world.convention = (dt_convention)convention;
             world.params = params;
             world.dt = 2e-5;
             world.has_rolling = rolling;
