@@ -25,6 +25,10 @@
 #include <xxh_x86dispatch.h>
 #endif
 
+/* A step's hash as computed and as a trace row carries it: one group list. */
+_Static_assert(sizeof(((dt_state_hash *)0)->group) == sizeof(((dt_step_hash *)0)->group),
+               "the state hash and the steps row disagree on the hash groups");
+
 size_t dt_contact_record_size(const dt_world *world)
 {
     return dt_contact_record_bytes(world->has_rolling, world->has_eepa);
