@@ -9,7 +9,7 @@ test_env = ['DEMTRACE=' + demtrace_exe.full_path(),
 # below it (includes and the library objects' symbols).
 test('layers', find_program('/usr/bin/python3'),
      args : [files('../scripts/check_layers.py'), meson.project_build_root()],
-     suite : 'unit', depends : libdemtrace)
+     suite : 'unit', depends : libdemtrace, timeout : 120)  # nm over every object: 30 s is too tight on a loaded machine
 subdir('unit')
 subdir('cli')
 subdir('fuzz')

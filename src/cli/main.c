@@ -2,6 +2,7 @@
 ** The demtrace command: a table of subcommands (see commands.h).
 */
 #include "cli/commands.h"
+#include "common/vector_clones.h"
 #include "trace/identity.h"
 
 #include <stdio.h>
@@ -53,6 +54,10 @@ static void version(void)
     dt_build_identity id;
     dt_build_identity_get(&id);
     printf("demtrace %s\nbuild: %s, %s, flags \"%s\"\n", id.version, id.compiler, id.build_type, id.flags);
+    /* not part of the identity: every clone gives the same bits */
+    char clone[256];
+    dt_vector_clone_describe(clone, sizeof clone);
+    printf("vector clone: %s\n", clone);
 }
 
 int dt_cli_report(const char *command, const dt_error *err)
@@ -71,6 +76,13 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
+    }
+    /* a forced vector clone this build or CPU lacks stops every command
+    ** here, before any work, rather than in the first vector loop */
+    dt_error err;
+    if (dt_vector_clone_select(&err)) {
+        fprintf(stderr, "demtrace: %s\n", err.message);
+        return 2;
     }
     if (strcmp(argv[1], "--version") == 0) {
         version();

@@ -119,7 +119,9 @@ static int diff_kpis(dt_rerun *run, dt_rerun *golden, dt_diff_result *out, dt_er
     for (int k = 0; k < all; k++) {
         dt_kpi_diff *d = &out->kpis[out->kpi_count++];
         memset(d, 0, sizeof *d);
-        snprintf(d->name, sizeof d->name, "%s", names[k]);
+        /* the precision tells gcc what the array already bounds: for aarch64 it
+        ** otherwise warns of a 4095-byte name (-Wformat-truncation) */
+        snprintf(d->name, sizeof d->name, "%.*s", DT_NAME_MAX - 1, names[k]);
         int rc = k < finals ? diff_final(run, golden, d, err) : diff_series(run, golden, d, err);
         if (rc) return -1;
         judge(d, &out->tol);

@@ -13,7 +13,7 @@
 #include "models/conventions.h"
 #include "models/vec3.h"
 
-DT_VECTOR_CLONES void dt_batch_pair_geometry(dt_contact_batch *b)
+DT_VECTOR_CLONES(extern, dt_batch_pair_geometry, (dt_contact_batch *b), (b))
 {
     for (int l = 0; l < b->count; l++) {
         double d[3] = {b->nx[l], b->ny[l], b->nz[l]};
@@ -85,8 +85,8 @@ __attribute__((always_inline)) static inline void batch_law(const dt_world *worl
 }
 
 #define DT_BATCH_LAW(name, convention, eepa, rolling)                                           \
-    DT_VECTOR_CLONES static void name(const dt_world *world, dt_contact_list *list,             \
-                                      dt_contact_batch *batch)                                  \
+    DT_VECTOR_CLONES(static, name, (const dt_world *world, dt_contact_list *list,              \
+                                    dt_contact_batch *batch), (world, list, batch))             \
     {                                                                                           \
         batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling);         \
     }

@@ -21,8 +21,9 @@ const dt_integrator *dt_integrator_for(dt_integrator_kind kind)
 /* One component of a kick, x += a (m h) per particle: restrict parameters
 ** tell the vectoriser the arrays are separate allocations. The same
 ** operations as one loop over all six components, so the same bits. */
-DT_VECTOR_CLONES static void kick_component(double *restrict v, const double *restrict f,
-                                            const double *restrict inverse, double h, int begin, int end)
+DT_VECTOR_CLONES(static, kick_component, (double *restrict v, const double *restrict f,
+                                           const double *restrict inverse, double h, int begin, int end),
+                 (v, f, inverse, h, begin, end))
 {
     for (int k = begin; k < end; k++) v[k] += f[k] * (inverse[k] * h);
 }
@@ -37,8 +38,8 @@ void dt_kick(dt_particles *p, int begin, int end, double h)
     kick_component(p->wz, p->tz, p->inv_inertia, h, begin, end);
 }
 
-DT_VECTOR_CLONES static void drift_component(double *restrict x, const double *restrict v, double h,
-                                             int begin, int end)
+DT_VECTOR_CLONES(static, drift_component, (double *restrict x, const double *restrict v, double h,
+                                            int begin, int end), (x, v, h, begin, end))
 {
     for (int k = begin; k < end; k++) x[k] += v[k] * h;
 }
