@@ -58,6 +58,10 @@ config.set_quoted('DT_VERSION', meson.project_version())
 config.set_quoted('DT_COMPILER', cc.get_id() + ' ' + cc.version())
 config.set_quoted('DT_BUILD_TYPE', get_option('buildtype'))
 config.set_quoted('DT_BUILD_FLAGS', build_flags)
+# the project's own floating-point flags, under which the value-neutral
+# flags (-O, -march, ...) move no bit (src/trace/identity.c)
+config.set_quoted('DT_FP_FLAGS', ' '.join(fp_args))
+config.set_quoted('DT_CPU_FAMILY', host_machine.cpu_family())
 configure_file(output : 'dt_build_config.h', configuration : config)
 # The source revision, read from git at every build: a trace records it,
 # so that "the golden's own build" names one tree (docs/determinism.md).

@@ -33,22 +33,30 @@
 
 #define DT_TRACE_SCHEMA_VERSION 1
 /* The parts of a build identity (the runs row's build_version, which
-** carries the source revision, build_compiler, build_type, build_flags and
-** cpu_model) in which two runs can differ. */
+** carries the source revision, build_compiler, which carries the compiler
+** and the architecture, build_type, build_flags, whose flags are
+** floating-point or value-neutral, and cpu_model) in which two runs can
+** differ. */
 enum {
     DT_DIFFERS_SOURCE = 1u << 0,    /* version or source revision */
-    DT_DIFFERS_COMPILER = 1u << 1,
+    DT_DIFFERS_COMPILER = 1u << 1,  /* build_compiler's compiler: "gcc 12.2.0" */
     DT_DIFFERS_BUILD_TYPE = 1u << 2,
-    DT_DIFFERS_FLAGS = 1u << 3,
+    DT_DIFFERS_FLAGS = 1u << 3,     /* build_flags' value-neutral flags: -O, -march, -mavx2, -g, -W */
     DT_DIFFERS_CPU = 1u << 4,
+    DT_DIFFERS_FP_FLAGS = 1u << 5,  /* build_flags' other flags: -ffp-contract, fast math, ... */
+    DT_DIFFERS_ARCH = 1u << 6,      /* build_compiler's architecture: "for aarch64" (x86_64 before it was) */
 };
 
 /* The differences across which a state's bits are promised to hold
-** (docs/determinism.md, "What the bits hold across"): a commit that moves
-** them re-records the golden traces in the same commit, so any revision
-** built alike must give the goldens' bits. Compiler, flags, build type and
-** CPU are not promised yet. */
-#define DT_BITS_HOLD_ACROSS DT_DIFFERS_SOURCE
+** (docs/determinism.md, "What the bits hold across"), each held by a test:
+** the source revision (a commit that moves the bits re-records the golden
+** traces in the same commit), the compiler, the architecture, the build
+** type, the value-neutral flags and the CPU. Not the floating-point flags:
+** a build with -ffp-contract=fast or -ffast-math computes other values,
+** and a golden judges it by its tolerances. */
+#define DT_BITS_HOLD_ACROSS                                                                           \
+    (DT_DIFFERS_SOURCE | DT_DIFFERS_COMPILER | DT_DIFFERS_ARCH | DT_DIFFERS_BUILD_TYPE | DT_DIFFERS_FLAGS | \
+     DT_DIFFERS_CPU)
 
 /* The field groups of a step's state hash, in the order of the steps
 ** table's columns (docs/trace-schema.md, "steps"). */

@@ -23,7 +23,7 @@ void dt_bisect_print_runs(FILE *to, const dt_run_summary *a, const dt_run_summar
 {
     print_run(to, "A", a);
     print_run(to, "B", b);
-    char axes[96];
+    char axes[128];
     dt_build_differences_list(build_differences, axes, sizeof axes);
     if (!build_differences) fprintf(to, "builds: the same (%s, cpu %s)\n", a->build, a->cpu);
     else fprintf(to, "builds: DIFFER in %s (%s)\n  A %s, cpu %s\n  B %s, cpu %s\n", axes,

@@ -236,13 +236,21 @@ static void verdict(dt_diff_result *out)
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the run ended at step %llu (%s), the "
                      "golden at step %llu", (unsigned long long)b->a.last_step, b->a.status,
                      (unsigned long long)b->b.last_step);
-        else if (!out->identical)
+        else if (!out->identical) {
+            char axes[128], where[192];
+            dt_build_differences_list(out->build_differences, axes, sizeof axes);
+            if (out->build_differences)
+                snprintf(where, sizeof where, "across builds that differ in %s, where they are promised to "
+                         "hold", axes);
+            else
+                snprintf(where, sizeof where, "on the golden's own build");
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits differ %s (first at step %llu): "
-                     "the physics changed; if that is intended, regenerate the golden traces "
-                     "(scripts/regenerate-golden.sh) and say why in the commit",
-                     out->build_differences ? "on the golden's toolchain, where they are promised to hold "
-                                              "across source revisions" : "on the golden's own build",
-                     (unsigned long long)b->first_step);
+                     "the physics changed%s; if that is intended, regenerate the golden traces "
+                     "(scripts/regenerate-golden.sh) and say why in the commit", where,
+                     (unsigned long long)b->first_step,
+                     out->build_differences & ~(unsigned)DT_DIFFERS_SOURCE
+                         ? ", or the build broke the promise (docs/determinism.md)" : "");
+        }
         else if (missing[0])
             snprintf(out->verdict, sizeof out->verdict, "FAIL: the bits are identical %s, but %s: a KPI "
                      "that one trace lacks cannot be judged", steps, missing);

@@ -46,8 +46,9 @@ void dt_diff_print(FILE *to, const dt_diff_result *r)
     fputs("diff: A = the run, B = the golden\n", to);
     dt_bisect_print(to, &r->bits);
     if (!r->judged_by_bits) {
-        char axes[96];
-        dt_build_differences_list(r->build_differences, axes, sizeof axes);
+        char axes[128];
+        /* the axes that break the promise; the "builds:" line above lists them all */
+        dt_build_differences_list(r->build_differences & ~(unsigned)DT_BITS_HOLD_ACROSS, axes, sizeof axes);
         fprintf(to, "BUILDS DIFFER in %s: the golden's bits are not promised here; judged by its "
                 "tolerances\n", axes);
     }

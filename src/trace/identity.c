@@ -10,6 +10,7 @@
 #include "dt_build_config.h"
 #include "dt_revision.h"
 
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -17,6 +18,21 @@
 /* "0.1.0+3f2a9c1e0b4d" and the like: the version, then the source revision
 ** as semantic versioning's build metadata. */
 #define DT_BUILD_VERSION DT_VERSION "+" DT_REVISION
+
+/* The architecture the code is compiled for, by the compiler's own macros
+** (meson's host CPU family for one not named here). It is recorded in
+** build_compiler, "gcc 12.2.0 for aarch64", so that the runs table keeps
+** its columns; a trace written before it was recorded says "gcc 12.2.0",
+** and every such trace was made on x86-64. */
+#if defined(__x86_64__)
+#define DT_ARCH "x86_64"
+#elif defined(__aarch64__)
+#define DT_ARCH "aarch64"
+#else
+#define DT_ARCH DT_CPU_FAMILY
+#endif
+#define DT_COMPILER_FOR DT_COMPILER " for " DT_ARCH
+#define DT_ARCH_BEFORE_RECORDED "x86_64"
 
 /* The first "model name" of /proc/cpuinfo (x86; ARM kernels may only give
 ** "CPU part", then the machine stays "unknown"). */
@@ -42,7 +58,7 @@ static void cpu_model(char *out, size_t size)
 void dt_build_identity_get(dt_build_identity *out)
 {
     out->version = DT_BUILD_VERSION;
-    out->compiler = DT_COMPILER;
+    out->compiler = DT_COMPILER_FOR;
     out->build_type = DT_BUILD_TYPE;
     out->flags = DT_BUILD_FLAGS;
     cpu_model(out->cpu_model, sizeof out->cpu_model);
@@ -53,12 +69,107 @@ static int differs(const char *a, const char *b)
     return strcmp(a ? a : "", b ? b : "") != 0;
 }
 
+/* build_compiler's two parts: "gcc 12.2.0 for aarch64" is the compiler
+** "gcc 12.2.0" and the architecture "aarch64". */
+static void compiler_parts(const char *recorded, char *compiler, size_t csize, char *arch, size_t asize)
+{
+    const char *text = recorded ? recorded : "";
+    const char *at = strstr(text, " for ");
+    snprintf(compiler, csize, "%.*s", at ? (int)(at - text) : (int)strlen(text), text);
+    snprintf(arch, asize, "%s", at ? at + 5 : DT_ARCH_BEFORE_RECORDED);
+}
+
+/* Whether a flag only chooses instructions, optimisation, debug
+** information or warnings: under the project's floating-point flags
+** (-ffp-contract=off, no fast math) none of these moves a value
+** (docs/determinism.md, "What the bits hold across"). -Ofast is not one. */
+static bool value_neutral(const char *flag, size_t n)
+{
+    static const char *const exact[] = {"-O", "-O0", "-O1", "-O2", "-O3", "-Os", "-Og", "-pipe"};
+    static const char *const prefix[] = {"-g", "-march=", "-mtune=", "-mcpu="};
+    static const char *const isa[] = {"sse", "sse2", "sse3", "ssse3", "sse4", "sse4.1", "sse4.2", "sse4a", "avx",
+                                      "avx2", "fma", "bmi", "bmi2", "f16c", "popcnt", "lzcnt", "movbe", "xsave",
+                                      "avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"};
+    for (size_t k = 0; k < sizeof exact / sizeof exact[0]; k++)
+        if (n == strlen(exact[k]) && memcmp(flag, exact[k], n) == 0) return true;
+    for (size_t k = 0; k < sizeof prefix / sizeof prefix[0]; k++)
+        if (n >= strlen(prefix[k]) && memcmp(flag, prefix[k], strlen(prefix[k])) == 0) return true;
+    /* warnings, but not -Wp, -Wa, -Wl, which pass options on */
+    if (n > 2 && flag[0] == '-' && flag[1] == 'W' && !memchr(flag, ',', n)) return true;
+    if (n > 2 && flag[0] == '-' && flag[1] == 'm') {
+        const char *name = flag + 2;
+        size_t len = n - 2;
+        if (len > 3 && memcmp(name, "no-", 3) == 0) name += 3, len -= 3;
+        for (size_t k = 0; k < sizeof isa / sizeof isa[0]; k++)
+            if (len == strlen(isa[k]) && memcmp(name, isa[k], len) == 0) return true;
+    }
+    return false;
+}
+
+/* The next flag of `*text` that is (neutral) or is not (!neutral) value
+** neutral: its start and length, or false at the end. */
+static bool next_flag(const char **text, bool neutral, const char **flag, size_t *n)
+{
+    for (const char *s = *text;;) {
+        s += strspn(s, " ");
+        if (!*s) {
+            *text = s;
+            return false;
+        }
+        size_t len = strcspn(s, " ");
+        const char *start = s;
+        s += len;
+        if (value_neutral(start, len) == neutral) {
+            *flag = start, *n = len, *text = s;
+            return true;
+        }
+    }
+}
+
+/* Whether the two flag lists hold the same (neutral or other) flags in
+** the same order. */
+static bool same_flags(const char *a, const char *b, bool neutral)
+{
+    a = a ? a : "", b = b ? b : "";
+    for (;;) {
+        const char *fa, *fb;
+        size_t na, nb;
+        bool more_a = next_flag(&a, neutral, &fa, &na), more_b = next_flag(&b, neutral, &fb, &nb);
+        if (more_a != more_b) return false;
+        if (!more_a) return true;
+        if (na != nb || memcmp(fa, fb, na) != 0) return false;
+    }
+}
+
+/* The flags' two parts. The floating-point flags are every flag not value
+** neutral: the -ffp-contract, -f[no-]fast-math family and whatever else is
+** not known to be neutral, compared flag for flag. The neutral ones are
+** neutral only under the project's own floating-point flags: when both
+** builds have other floating-point flags (say -ffp-contract=fast), the
+** instruction set decides whether a product is contracted, so a difference
+** in the neutral flags is then a difference in floating point too. */
+static unsigned flag_differences(const char *a, const char *b)
+{
+    unsigned d = 0;
+    bool same_fp = same_flags(a, b, false), same_other = same_flags(a, b, true);
+    if (!same_fp) d |= DT_DIFFERS_FP_FLAGS;
+    if (!same_other) {
+        d |= DT_DIFFERS_FLAGS;
+        if (same_fp && !same_flags(a, DT_FP_FLAGS, false)) d |= DT_DIFFERS_FP_FLAGS;
+    }
+    return d;
+}
+
 unsigned dt_build_differences(const dt_trace_run_info *a, const dt_trace_run_info *b)
 {
+    char compiler[2][128], arch[2][64];
+    compiler_parts(a->build_compiler, compiler[0], sizeof compiler[0], arch[0], sizeof arch[0]);
+    compiler_parts(b->build_compiler, compiler[1], sizeof compiler[1], arch[1], sizeof arch[1]);
     return (differs(a->build_version, b->build_version) ? DT_DIFFERS_SOURCE : 0) |
-           (differs(a->build_compiler, b->build_compiler) ? DT_DIFFERS_COMPILER : 0) |
+           (differs(compiler[0], compiler[1]) ? DT_DIFFERS_COMPILER : 0) |
+           (differs(arch[0], arch[1]) ? DT_DIFFERS_ARCH : 0) |
            (differs(a->build_type, b->build_type) ? DT_DIFFERS_BUILD_TYPE : 0) |
-           (differs(a->build_flags, b->build_flags) ? DT_DIFFERS_FLAGS : 0) |
+           flag_differences(a->build_flags, b->build_flags) |
            (differs(a->cpu_model, b->cpu_model) ? DT_DIFFERS_CPU : 0);
 }
 
@@ -81,12 +192,17 @@ bool dt_bits_promised(unsigned differences)
 
 void dt_build_differences_list(unsigned differences, char *out, size_t size)
 {
-    static const char *const names[] = {"source revision", "compiler", "build type", "flags", "CPU"};
+    static const struct { unsigned axis; const char *name; } names[] = {
+        {DT_DIFFERS_SOURCE, "source revision"}, {DT_DIFFERS_COMPILER, "compiler"},
+        {DT_DIFFERS_ARCH, "architecture"}, {DT_DIFFERS_BUILD_TYPE, "build type"},
+        {DT_DIFFERS_FP_FLAGS, "floating-point flags"}, {DT_DIFFERS_FLAGS, "other flags"},
+        {DT_DIFFERS_CPU, "CPU"},
+    };
     out[0] = '\0';
-    for (unsigned k = 0; k < sizeof names / sizeof names[0]; k++) {
-        if (!(differences & (1u << k))) continue;
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        if (!(differences & names[k].axis)) continue;
         size_t used = strlen(out);
-        snprintf(out + used, size - used, "%s%s", used ? ", " : "", names[k]);
+        snprintf(out + used, size - used, "%s%s", used ? ", " : "", names[k].name);
     }
     if (!out[0]) snprintf(out, size, "nothing");
 }

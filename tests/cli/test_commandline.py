@@ -35,8 +35,11 @@ def test_version_is_the_build_a_trace_records(tmp):
     version, compiler, build_type, flags = db.execute(
         "SELECT build_version, build_compiler, build_type, build_flags FROM runs").fetchone()
     db.close()
-    assert out == f'demtrace {version}\nbuild: {compiler}, {build_type}, flags "{flags}"\n', out
+    lines = out.splitlines()
+    assert lines[:2] == [f"demtrace {version}", f'build: {compiler}, {build_type}, flags "{flags}"'], out
     assert compiler and build_type and "-ffp-contract=off" in flags, out
+    # the vector clone in use is no part of the identity: every clone gives the same bits
+    assert len(lines) == 3 and lines[2].startswith("vector clone: "), out
 
 
 def test_double_dash_ends_the_options(tmp):

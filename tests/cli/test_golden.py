@@ -2,19 +2,23 @@
 recorded command (runs.command_line, with the trace written here instead)
 and diffed against it.
 
-The reference toolchain is Debian 12, gcc 12.2, x86-64 with the meson
-build's flags: the golden's runs row records the build identity (version
-with the source revision, compiler, build type, flags, CPU). The bits are
-promised across source revisions (a commit that moves them re-records the
-goldens), so when this build has the golden's toolchain the re-run must be
-bit-identical, whatever its revision. When the toolchain differs, diff
-must say so ("BUILDS DIFFER in ...") and judge by the golden's tolerances,
-which the re-run must meet.
+The golden's runs row records the build identity (version with the source
+revision, compiler and architecture, build type, flags, CPU). The bits are
+promised across every part of it but the floating-point flags
+(docs/determinism.md, "What the bits hold across"), so a re-run by any
+build with the project's floating-point flags must be bit-identical, and
+diff must judge it by bits; a build with other floating-point flags
+(-ffp-contract=fast, -ffast-math) must make diff say so ("BUILDS DIFFER in
+floating-point flags") and judge by the golden's tolerances, which the
+re-run must meet. DT_GOLDEN_EXPECT=bits or =tolerances states which the
+build under test must get (tests/cli/test_portable.py runs this file
+against other builds); without it, a build whose flags are the golden's
+must get bits.
 
 Also: a deliberate change of the physics (a friction coefficient 0.3 ->
 0.30001 in scene B) makes diff fail with a report that names the scene
 difference, the first differing step and the KPI beyond tolerance; and the
-tolerance verdict itself, by relabelling a copy of a run as another build."""
+verdicts themselves, by relabelling a copy of a run as another build."""
 import os
 import re
 import shlex
@@ -26,7 +30,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 from clitest import SOURCE, first_differing_recorded_step, main, report, rows, run  # noqa: E402
 
 GOLDEN = os.path.join(SOURCE, "golden")
-TOOLCHAIN = "build_compiler, build_type, build_flags, cpu_model"
+BUILDS_DIFFER = re.compile(r"^BUILDS DIFFER in [a-zA-Z ,-]+: the golden's bits are not promised here; judged by its "
+                           r"tolerances$", re.M)
 
 
 def query(path, sql, *args):
@@ -55,8 +60,20 @@ def diff(trace, golden):
     return code, out
 
 
-def same_toolchain(a, b):
-    return query(a, f"SELECT {TOOLCHAIN} FROM runs") == query(b, f"SELECT {TOOLCHAIN} FROM runs")
+def expected_judgement(trace, golden, out):
+    """"bits" or "tolerances": what diff must judge this build by."""
+    expect = os.environ.get("DT_GOLDEN_EXPECT")
+    if expect:
+        assert expect in ("bits", "tolerances"), f"DT_GOLDEN_EXPECT={expect}: expected bits or tolerances"
+        return expect
+    (run_flags,), (golden_flags,) = (query(p, "SELECT build_flags FROM runs") for p in (trace, golden))
+    if run_flags == golden_flags:
+        return "bits"
+    return "tolerances" if BUILDS_DIFFER.search(out) else "bits"
+
+
+def builds_line(out):
+    return next(line for line in out.splitlines() if line.startswith("builds: "))
 
 
 def check_golden(tmp, name):
@@ -64,18 +81,21 @@ def check_golden(tmp, name):
     trace = rerun(golden, tmp)
     code, out = diff(trace, golden)
     verdict = out.strip().splitlines()[-1]
-    if same_toolchain(trace, golden):
+    builds = builds_line(out)
+    if expected_judgement(trace, golden, out) == "bits":
+        assert not BUILDS_DIFFER.search(out), out
+        assert builds.startswith("builds: the same") or builds.endswith(
+            "(the bits are promised to hold across it)"), out
         assert code == 0, out
         assert "IDENTICAL: every common recorded step has the same state hash" in out, out
         assert verdict == "PASS: bit-identical to the golden", out
-        (golden_source,), (run_source,) = (query(p, "SELECT build_version FROM runs") for p in (golden, trace))
-        report(f"{name}: bit-identical on the reference toolchain "
-               f"({query(golden, 'SELECT build_compiler FROM runs')[0]}; golden {golden_source}, run {run_source})")
+        (golden_build,), (run_build,) = (query(p, "SELECT build_version || ', ' || build_compiler FROM runs")
+                                         for p in (golden, trace))
+        report(f"{name}: bit-identical, judged by bits (golden {golden_build}; run {run_build}; {builds})")
     else:
-        assert re.search(r"^BUILDS DIFFER in [a-zA-Z ,]+: the golden's bits are not promised here; judged by its "
-                         r"tolerances$", out, re.M), out
+        assert BUILDS_DIFFER.search(out), out
         assert code == 0 and verdict.startswith("PASS"), out
-        report(f"{name}: another build than the golden's; {verdict}")
+        report(f"{name}: {BUILDS_DIFFER.search(out).group(0)}; {verdict}")
 
 
 def golden_names():
@@ -121,9 +141,10 @@ def test_a_changed_friction_fails_with_a_readable_report(tmp):
     assert re.search(r"^  contact\.tangential_spring +series .*BEYOND$", out, re.M), out
     assert re.search(r"^KPIs: \d+ compared, [1-9]\d* beyond tolerance$", out, re.M), out
     verdict = out.strip().splitlines()[-1]
-    if same_toolchain(trace, golden):
-        assert verdict.startswith("FAIL: the bits differ on the golden's toolchain, where they are promised to "
-                                  f"hold across source revisions (first at step {step})"), out
+    if expected_judgement(trace, golden, out) == "bits":
+        assert re.match(r"FAIL: the bits differ (across builds that differ in [a-zA-Z ,-]+, where they are promised "
+                        rf"to hold|on the golden's own build) \(first at step {step}\): the physics changed",
+                        verdict), out
     else:
         assert verdict.startswith("FAIL by tolerances (the builds differ)"), out
     report(f"friction 0.30001: first differing step {step}; {verdict[:60]}...")
@@ -162,11 +183,41 @@ def test_a_perturbed_run_never_passes(tmp):
         "differed where none was recorded"), out
 
 
-def relabel_as_another_build(path):
+def relabel(path, sql):
     db = sqlite3.connect(path)
-    db.execute("UPDATE runs SET build_compiler = 'clang 99.0'")
+    db.execute(sql)
     db.commit()
     db.close()
+
+
+def relabel_as_another_build(path):
+    """Another build in the one part the bits are not promised across."""
+    relabel(path, "UPDATE runs SET build_flags = build_flags || ' -ffast-math'")
+
+
+def test_a_promised_difference_is_judged_by_bits(tmp):
+    """Another compiler, architecture, build type, CPU and -march: the bits
+    are promised across all of them, so diff judges by bits, and a run whose
+    bits differ fails although its KPIs are within the tolerances."""
+    golden = os.path.join(GOLDEN, "A-normal-collision-hertz-e0.1.db")
+    trace = rerun(golden, tmp)
+    relabel(trace, "UPDATE runs SET build_compiler = 'clang 99.0 for riscv64', build_type = 'debug', "
+                   "build_flags = build_flags || ' -O1 -march=native', cpu_model = 'Another CPU'")
+    code, out = diff(trace, golden)
+    assert code == 0 and out.strip().endswith("PASS: bit-identical to the golden"), out
+    assert re.search(r"^builds: DIFFER in (source revision, )?compiler, architecture, build type, other flags, CPU "
+                     r"\(the bits are promised to hold across it\)$", out, re.M), out
+    assert not BUILDS_DIFFER.search(out), out
+    moved = os.path.join(tmp, "moved")
+    os.mkdir(moved)
+    trace = rerun(golden, moved, "--set", "interactions[0].restitution=0.1000001")
+    relabel(trace, "UPDATE runs SET build_compiler = 'clang 99.0 for riscv64'")
+    code, out = diff(trace, golden)
+    verdict = out.strip().splitlines()[-1]
+    report(f"relabelled as clang for riscv64: {verdict[:110]}...")
+    assert code == 1 and re.match(r"FAIL: the bits differ across builds that differ in (source revision, )?compiler, "
+                                  r"architecture(, other flags)?, where they are promised to hold \(first at step \d+\): the physics "
+                                  r"changed, or the build broke the promise", verdict), out
 
 
 def test_another_build_is_judged_by_tolerances(tmp):
@@ -175,7 +226,8 @@ def test_another_build_is_judged_by_tolerances(tmp):
     relabel_as_another_build(trace)
     code, out = diff(trace, golden)
     assert code == 0, out
-    assert "builds: DIFFER" in out and "BUILDS DIFFER" in out, out
+    assert "builds: DIFFER" in out, out
+    assert re.search(r"^BUILDS DIFFER in floating-point flags: ", out, re.M) and BUILDS_DIFFER.search(out), out
     assert out.strip().endswith("PASS: bit-identical to the golden (even though the builds differ)"), out
     # a small change of the physics on another build: the tolerances decide
     moved = os.path.join(tmp, "moved")
