@@ -5,7 +5,17 @@ packages=(build-essential meson ninja-build pkg-config
           libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev
           python3 python3-matplotlib
           liggghts lammps  # the peers of scripts/peer/run-peer.py and tests/cli/test_peer.py
-          chromium chromium-driver)  # the report's browser test (tests/cli/test_report.py)
+          chromium chromium-driver  # the report's browser test (tests/cli/test_report.py)
+          # the other builds of tests/cli/test_portable.py: clang, the aarch64
+          # cross compiler with the arm64 libraries (dpkg multiarch), and
+          # qemu-user to run it (qemu-x86_64 also emulates a CPU without AVX
+          # for tests/cli/test_vector_clones.py)
+          clang-14 gcc-aarch64-linux-gnu qemu-user
+          libsqlite3-dev:arm64 libxxhash-dev:arm64 libzstd-dev:arm64 libjansson-dev:arm64)
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+    echo "setup: adding the arm64 architecture (dpkg multiarch) for the aarch64 build's libraries" >&2
+    dpkg --add-architecture arm64
+fi
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -14,7 +14,10 @@ fail_setup() { echo "test: $1"; echo "0 passed, 1 failed"; exit 1; }
 [ -d "$build" ] || meson setup "$build" -Dwerror=true >/dev/null || fail_setup "meson setup failed"
 ninja -C "$build" >/dev/null || { ninja -C "$build"; fail_setup "build failed"; }
 # setup.sh installed every tool the tests use: a test that finds one missing
-# fails here instead of skipping (tests/cli/clitest.py)
+# fails here instead of skipping (tests/cli/clitest.py). Among them the
+# other builds of this tree, which their tests make under $build/portable
+# (clang, -O0, aarch64 under qemu, FMA: tests/cli/test_portable.py), and
+# every vector clone forced (tests/cli/test_vector_clones.py)
 DT_REQUIRE_TOOLS=1 meson test -C "$build" --num-processes 2 --print-errorlogs >"$build/test-summary.txt" 2>&1
 tail -n 12 "$build/test-summary.txt"
 

@@ -4,7 +4,8 @@ harness = static_library('harness', files('harness.c'))
 harness_dep = declare_dependency(link_with : harness,
   include_directories : include_directories('.'))
 test_env = ['DEMTRACE=' + demtrace_exe.full_path(),
-            'DEMTRACE_SOURCE=' + meson.project_source_root()]
+            'DEMTRACE_SOURCE=' + meson.project_source_root(),
+            'DEMTRACE_BUILD_ROOT=' + meson.project_build_root()]
 # The layers of docs/architecture.md: each folder of src/ uses only those
 # below it (includes and the library objects' symbols).
 test('layers', find_program('/usr/bin/python3'),
