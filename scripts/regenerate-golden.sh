@@ -78,8 +78,8 @@ for name, k in sorted(spread["kpis"].items()):
 EOF
 }
 
-# Tolerances for a run made by another build (another compiler, flags or
-# CPU), chosen from what an FMA build (-Dc_args="-ffp-contract=fast -mfma")
+# Tolerances for a run made by a build with other floating-point flags (the
+# bits are promised across every other part of the build), chosen from what an FMA build (-Dc_args="-ffp-contract=fast -mfma")
 # shows against these goldens, with a wide margin: scenes A-C move by
 # rounding only (KPIs 3e-14 relative, positions 2e-16 m, velocities 2e-15
 # m/s); the draw-down's particles part within the settling (positions 0.16 m
@@ -135,13 +135,18 @@ with open("golden/README.md", "w") as out:
 Small traces of the particle-level scenes and a reduced draw-down, made by the
 reference build. `tests/cli/test_golden.py` re-runs each with exactly its
 recorded command (`runs.command_line`, trace path aside) and `demtrace diff`s
-it against the golden: on the reference toolchain the run must be
-bit-identical, whatever its source revision (the bits are promised across
-revisions: a commit that moves them regenerates the goldens); a run made
-with another toolchain (compiler, build type, flags or CPU, compared from
-the runs rows) is judged by the tolerances the golden states in its
+it against the golden. The bits are promised across every part of the
+build but its floating-point flags: the source revision (a commit that
+moves them regenerates the goldens), the compiler, the architecture, the
+build type, the value-neutral flags (`-O`, `-march`, ...) and the CPU
+(docs/determinism.md, "What the bits hold across"); so a run by any such
+build must be bit-identical, and diff judges it by bits. A run whose
+floating-point flags differ (`-ffp-contract=fast`, `-ffast-math`; compared
+from the runs rows) is judged by the tolerances the golden states in its
 `golden` table (docs/trace-schema.md, "golden"), and diff says which part
-of the build differs.
+of the build differs. `tests/cli/test_portable.py` holds clang, `-O0` and
+aarch64 builds to the goldens' bits and an FMA build to their tolerances;
+`tests/cli/test_vector_clones.py` holds each vector clone to their hashes.
 `tests/cli/test_verify.py` runs `demtrace verify --replay` on each: the file
 intact, every row well-formed, no gap, every snapshot restored to its
 recorded hash and every snapshot interval replayed (docs/trace-schema.md,
@@ -163,7 +168,7 @@ writes the tolerances into the golden table and rewrites this file.
 
 ## Tolerances
 
-For a run made by another build: a KPI passes when its difference is within
+For a run made by a build with other floating-point flags: a KPI passes when its difference is within
 `kpi_rel_tol` relative (final KPIs: to the golden's value; series: the largest
 difference at a common step over the series' largest |value|) or within
 `kpi_abs_tol`; the fields pass when the max over particles of the position
