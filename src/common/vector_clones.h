@@ -48,10 +48,12 @@ enum { DT_CLONE_BASELINE = 0, DT_CLONE_AVX2 = 1, DT_CLONE_AVX512 = 2, DT_CLONE_K
 /* Reads DEMTRACE_VECTOR_ISA (once per process) and chooses the clone:
 ** 0, or -1 with the reason (DT_ERR_INPUT: a value that names no clone,
 ** a clone this build lacks or one this CPU cannot run). A program calls it
-** before any engine work to report a bad value; the first vector loop
-** otherwise calls it, and on an error prints the reason and aborts, since
-** running a clone the CPU lacks would be an illegal instruction and
-** ignoring the variable would hide that the choice was not made. */
+** before any engine work to report a bad value (demtrace's main does). On
+** a build with three clones the first vector loop otherwise calls it, and
+** on an error prints the reason and aborts, since running a clone the CPU
+** lacks would be an illegal instruction and ignoring the variable would
+** hide that the choice was not made; a build with one clone has nothing
+** to choose and reads the variable only here. */
 int dt_vector_clone_select(dt_error *err);
 
 /* The clone in use ("sse2", "avx2", "avx512", "generic"), and a line for
