@@ -16,7 +16,9 @@ import sys
 
 import clitest
 
-LAW = re.compile(r"^[0-9a-f]+ <((?:edem|pfc|liggghts)_hertz(?:_rolling)?\.arch_x86_64_v[34])>:$")
+# the clones common/vector_clones.h makes: NAME_avx2 and NAME_avx512 (gcc may
+# add ".constprop.N" when it specialises them)
+LAW = re.compile(r"^[0-9a-f]+ <((?:edem|pfc|liggghts)_hertz(?:_rolling)?_avx(?:2|512))(?:\.constprop\.\d+)?>:$")
 
 
 def test_batch_laws_are_vector_loops(tmp):
@@ -43,12 +45,12 @@ def test_batch_laws_are_vector_loops(tmp):
     if not counts and "x86_64" not in subprocess.run(["uname", "-m"], capture_output=True, text=True).stdout:
         print("  not x86-64: no clones to check")
         return
-    assert any(name.endswith("v3") for name in counts), f"no AVX2 clone of a batch law among {sorted(counts)}"
+    assert any(name.endswith("avx2") for name in counts), f"no AVX2 clone of a batch law among {sorted(counts)}"
     scalar = []
     for name, (instructions, ymm, zmm) in sorted(counts.items()):
         print(f"  {name}: {instructions} instructions, {ymm} on ymm, {zmm} on zmm")
         # the linker folds identical clones: one is then a jump to its twin
-        if instructions > 4 and (ymm if name.endswith("v3") else zmm) == 0:
+        if instructions > 4 and (ymm if name.endswith("avx2") else zmm) == 0:
             scalar.append(name)
     assert not scalar, f"batch laws compiled to scalar code: {scalar}"
 
