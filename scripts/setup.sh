@@ -18,7 +18,7 @@ optional=(liggghts lammps  # the peers of scripts/peer/run-peer.py and tests/cli
           # qemu-user to run it (qemu-x86_64 also emulates a CPU without AVX
           # for tests/cli/test_vector_clones.py)
           clang-14 gcc-aarch64-linux-gnu qemu-user
-          libsqlite3-dev:arm64 libxxhash-dev:arm64 libzstd-dev:arm64 libjansson-dev:arm64)
+          libsqlite3-dev:arm64 libxxhash-dev:arm64 libzstd-dev:arm64 libjansson-dev:arm64 zlib1g-dev:arm64)
 case "${1:-}" in
     "") packages=("${core[@]}") ;;
     --all)
