@@ -72,6 +72,23 @@ def first_differing_recorded_step(a, b):
         db.close()
 
 
+def grain_box(name, duration, interaction):
+    """700 grains of 1 mm poured into an open 3 x 3 cm box: a small dense bed
+    for tests that need many contacts (bisect, CPU dispatch)."""
+    return {
+        "name": name, "time_step": 5e-6, "duration": duration, "seed": 5,
+        "integrator": "velocity_verlet", "gravity": [0, 0, -9.81],
+        "materials": {"grain": {"shear_modulus": 1e7, "poisson": 0.25, "density": 2500}},
+        "interactions": [dict(materials=["grain", "grain"], **interaction)],
+        "particles": {"generate": {"count": 700, "material": "grain", "radius": 0.001,
+                                   "region": {"min": [0, 0, 0], "max": [0.03, 0.03, 0.012]}}},
+        "walls": [{"name": n, "type": "plane", "point": p, "normal": v} for n, p, v in (
+            ("floor", [0, 0, 0], [0, 0, 1]), ("x0", [0, 0, 0], [1, 0, 0]), ("x1", [0.03, 0, 0], [-1, 0, 0]),
+            ("y0", [0, 0, 0], [0, 1, 0]), ("y1", [0, 0.03, 0], [0, -1, 0]))],
+        "output": {"kpi_every": 100, "kpis": ["contact_count"]},
+    }
+
+
 def report(text):
     print("  " + text, flush=True)
 

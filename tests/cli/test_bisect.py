@@ -14,7 +14,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import first_differing_recorded_step, main, report, run, scene  # noqa: E402
+from clitest import first_differing_recorded_step, grain_box, main, report, run, scene  # noqa: E402
 
 
 def bisect(*args):
@@ -83,19 +83,7 @@ def test_integrators_beyond_a_tolerance_with_growth_series(tmp):
     assert code == 0 and "IDENTICAL: every common recorded step has the same state hash" in out, out
 
 
-DENSE_BED = {
-    "name": "dense-bed", "time_step": 5e-6, "duration": 0.02, "seed": 5,
-    "integrator": "velocity_verlet", "gravity": [0, 0, -9.81],
-    "materials": {"grain": {"shear_modulus": 1e7, "poisson": 0.25, "density": 2500}},
-    "interactions": [{"materials": ["grain", "grain"], "model": "hertz_mindlin",
-                      "restitution": 0.3, "friction": 0.4}],
-    "particles": {"generate": {"count": 700, "material": "grain", "radius": 0.001,
-                               "region": {"min": [0, 0, 0], "max": [0.03, 0.03, 0.012]}}},
-    "walls": [{"name": n, "type": "plane", "point": p, "normal": v} for n, p, v in (
-        ("floor", [0, 0, 0], [0, 0, 1]), ("x0", [0, 0, 0], [1, 0, 0]), ("x1", [0.03, 0, 0], [-1, 0, 0]),
-        ("y0", [0, 0, 0], [0, 1, 0]), ("y1", [0, 0.03, 0], [0, -1, 0]))],
-    "output": {"kpi_every": 100, "kpis": ["contact_count"]},
-}
+DENSE_BED = grain_box("dense-bed", 0.02, {"model": "hertz_mindlin", "restitution": 0.3, "friction": 0.4})
 
 
 def test_one_thread_against_two_nondeterministic_threads(tmp):

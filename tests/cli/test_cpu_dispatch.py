@@ -15,25 +15,14 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import first_differing_recorded_step, main, report, rows, run  # noqa: E402
+from clitest import first_differing_recorded_step, grain_box, main, report, rows, run  # noqa: E402
 
 NO_FMA = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-FMA,-AVX2,-FMA4"}
 
-EEPA_BED = {
-    "name": "eepa-bed", "time_step": 5e-6, "duration": 0.01, "seed": 5,
-    "integrator": "velocity_verlet", "gravity": [0, 0, -9.81],
-    "materials": {"grain": {"shear_modulus": 1e7, "poisson": 0.25, "density": 2500}},
-    "interactions": [{"materials": ["grain", "grain"], "model": "eepa", "restitution": 0.3, "friction": 0.4,
-                      "eepa": {"pull_off_force": -0.0005, "plasticity_ratio": 0.2, "loading_exponent": 1.7,
-                               "adhesion_exponent": 1.6, "surface_energy": 2.0,
-                               "tangential_stiffness_factor": 0.4}}],
-    "particles": {"generate": {"count": 700, "material": "grain", "radius": 0.001,
-                               "region": {"min": [0, 0, 0], "max": [0.03, 0.03, 0.012]}}},
-    "walls": [{"name": n, "type": "plane", "point": p, "normal": v} for n, p, v in (
-        ("floor", [0, 0, 0], [0, 0, 1]), ("x0", [0, 0, 0], [1, 0, 0]), ("x1", [0.03, 0, 0], [-1, 0, 0]),
-        ("y0", [0, 0, 0], [0, 1, 0]), ("y1", [0, 0.03, 0], [0, -1, 0]))],
-    "output": {"kpi_every": 100, "kpis": ["contact_count"]},
-}
+EEPA_BED = grain_box("eepa-bed", 0.01, {
+    "model": "eepa", "restitution": 0.3, "friction": 0.4,
+    "eepa": {"pull_off_force": -0.0005, "plasticity_ratio": 0.2, "loading_exponent": 1.7,
+             "adhesion_exponent": 1.6, "surface_energy": 2.0, "tangential_stiffness_factor": 0.4}})
 
 # glibc's pow over 20,000 arguments like the engine's; about 1 in 1,400
 # results differs between the FMA and the non-FMA paths.
