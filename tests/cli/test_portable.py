@@ -10,7 +10,8 @@ golden traces:
   bits, the draw-down's first 200 steps re-run from the scene (generation
   included) and a stretch after each of its snapshots replayed;
 - aarch64 (Debian's cross gcc and arm64 libraries, run under qemu-user):
-  the same as -O0, since qemu runs the draw-down at about 16 ms a step;
+  the same as -O0 but the draw-down's first 3000 steps from the scene (the
+  whole of it would take minutes under qemu);
 - gcc with -ffp-contract=fast -mfma (other floating-point flags, the build
   golden/README.md's tolerances come from): diff must say "BUILDS DIFFER
   in floating-point flags" and judge by tolerances, which the re-runs of
@@ -152,14 +153,15 @@ def test_debug_build_gives_the_goldens_bits(tmp):
 
 def test_aarch64_build_under_qemu_gives_the_goldens_bits(tmp):
     need("aarch64-linux-gnu-gcc", "qemu-aarch64", "/lib/ld-linux-aarch64.so.1")
-    for lib in ("sqlite3", "libxxhash", "libzstd", "jansson"):
+    for lib in ("sqlite3", "libxxhash", "libzstd", "jansson", "zlib"):
         need(os.path.join(ARM64_PC, lib + ".pc"))
     binary = wrapped(build("aarch64", "--cross-file", CROSS_FILE), tmp, shutil.which("qemu-aarch64"))
     text = version(binary)
     assert " for aarch64, " in text and "vector clone: generic (the only clone of this build)" in text, text
     report(text.splitlines()[1])
     golden_tests(binary, "bits", SMALL_GOLDENS)
-    drawdown_prefix(binary, tmp)
+    # the issue's "first few thousand steps" (16 ms a step under qemu)
+    drawdown_prefix(binary, tmp, steps=3000)
     drawdown_stretches(binary, 150)
 
 
