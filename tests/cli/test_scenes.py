@@ -20,6 +20,18 @@ def contact_duration(series):
     return times[-1] - times[0]
 
 
+def test_every_shipped_scene_loads_and_steps(tmp):
+    """A scene file that no longer parses is a broken main job (the draw-down
+    scenes once carried unescaped quotes in their descriptions for a day):
+    every file in scenes/ runs one step of every case, untraced."""
+    folder = os.path.dirname(scene("A-normal-collision.json"))
+    names = sorted(n for n in os.listdir(folder) if n.endswith(".json"))
+    assert len(names) >= 7, names
+    for name in names:
+        run("run", scene(name), "--all-cases", "--steps", "1", "--no-trace", "--quiet", cwd=tmp)
+    report(f"{len(names)} scene files load and step: {', '.join(names)}")
+
+
 def test_scene_a_hertz_elastic_rebound_and_peak(tmp):
     case = run_cases(tmp, "A-normal-collision.json")
     a = case("hertz-e1")
