@@ -32,7 +32,7 @@ PUBLIC = {
     "kpi.h": "kpi", "probes.h": "kpi", "output.h": "kpi",
     "trace.h": "trace", "run.h": "run",
     "perturb.h": "compare", "bisect.h": "compare", "diff.h": "compare",
-    "audit.h": "studies", "tradeoff.h": "studies",
+    "audit.h": "studies", "tradeoff.h": "studies", "calibrate.h": "studies",
     "convert.h": "peers", "deck.h": "peers", "dump.h": "peers",
     "vtk.h": "export", "toolkit.h": "cli",
 }

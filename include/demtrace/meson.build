@@ -11,4 +11,4 @@ configure_file(input : 'version.h.in', output : 'version.h', configuration : ver
 install_headers(files('../demtrace.h'))
 install_headers(files('audit.h', 'bisect.h', 'convert.h', 'deck.h', 'diff.h', 'dump.h', 'engine.h', 'errors.h',
                       'kpi.h', 'perturb.h', 'physics.h', 'positions.h', 'probes.h', 'run.h', 'scene.h', 'toolkit.h',
-                      'trace.h', 'tradeoff.h', 'vtk.h', 'world.h'), subdir : 'demtrace')
+                      'trace.h', 'tradeoff.h', 'calibrate.h', 'vtk.h', 'world.h'), subdir : 'demtrace')

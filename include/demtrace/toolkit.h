@@ -10,6 +10,7 @@
 
 #include "demtrace/audit.h"
 #include "demtrace/bisect.h"
+#include "demtrace/calibrate.h"
 #include "demtrace/convert.h"
 #include "demtrace/deck.h"
 #include "demtrace/diff.h"

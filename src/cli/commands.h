@@ -35,7 +35,8 @@ int dt_cmd_deck(int argc, char **argv);
 int dt_cmd_import(int argc, char **argv);
 extern const char dt_cmd_convert_usage[], dt_cmd_deck_usage[], dt_cmd_import_usage[];
 int dt_cmd_tradeoff(int argc, char **argv);
-extern const char dt_cmd_tradeoff_usage[];
+int dt_cmd_calibrate(int argc, char **argv);
+extern const char dt_cmd_tradeoff_usage[], dt_cmd_calibrate_usage[];
 
 int dt_cmd_report(int argc, char **argv);
 extern const char dt_cmd_report_usage[];

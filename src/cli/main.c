@@ -24,6 +24,8 @@ static const dt_command commands[] = {
      dt_cmd_audit_usage, dt_cmd_audit},
     {"tradeoff", "a scene at several time steps, integrators, skins, tracing: wall time and KPI error",
      dt_cmd_tradeoff_usage, dt_cmd_tradeoff},
+    {"calibrate", "scene parameters fitted to target KPIs: a coarse grid, then few fine runs",
+     dt_cmd_calibrate_usage, dt_cmd_calibrate},
     {"bisect", "the first step where two runs differ, and what differs", dt_cmd_bisect_usage, dt_cmd_bisect},
     {"diff", "a run against a golden trace: bits, KPIs, tolerances", dt_cmd_diff_usage, dt_cmd_diff},
     {"positions", "a scene's initial positions as a file another code can read", dt_cmd_positions_usage,

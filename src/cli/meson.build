@@ -18,7 +18,7 @@ demtrace_exe = executable('demtrace',
   files('main.c', 'args.c', 'cmd_run.c', 'cmd_trace.c', 'cmd_kpi.c', 'summary.c', 'cmd_positions.c', 'cmd_audit.c',
     'cmd_bisect.c', 'cmd_diff.c', 'cmd_export.c', 'cmd_report.c',
     'cmd_convert.c', 'cmd_deck.c', 'cmd_import.c',
-    'cmd_tradeoff.c'),
+    'cmd_tradeoff.c', 'cmd_calibrate.c'),
   c_args : ['-DDT_SCRIPTS_FROM_BINDIR="' + scripts_from_bindir + '"'],
   dependencies : demtrace_dep, install : true)
 
