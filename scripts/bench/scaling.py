@@ -65,7 +65,7 @@ def settled_positions():
     with open(state) as src, open(path + ".partial", "w") as out:
         out.write("# demtrace positions v1\n")
         header = src.readline().strip().split(",")
-        col = {name: k for k, name in enumerate(header)}
+        col = {name.split(" [", 1)[0]: k for k, name in enumerate(header)}  # "x [m]" -> "x"
         for line in src:
             f = line.strip().split(",")
             out.write(f"{f[col['x']]},{f[col['y']]},{f[col['z']]},{f[col['radius']]}\n")
