@@ -9,6 +9,7 @@
 #include "harness.h"
 
 #include <dirent.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
@@ -89,4 +90,48 @@ static void refused_threads_are_an_error(void)
                     "system refused a thread or the memory for them");
 }
 
-DT_TESTS(DT_TEST(refused_threads_are_an_error))
+/* Parts are claimed by whichever thread comes first (common/pool.c): over
+** many short tasks, with more threads than this machine's cores so that
+** workers are preempted and wake late, every part must run exactly once
+** per task and never after its task returned. */
+typedef struct claim_count {
+    int parts;
+    unsigned task;
+    unsigned ran[8];     /* per part: the tasks it ran in */
+    unsigned wrong;      /* a part that ran for another task than the current */
+    unsigned by_worker_thread;
+    int (*caller_is)(pthread_t);
+} claim_count;
+
+static pthread_t the_caller;
+static int is_the_caller(pthread_t t) { return pthread_equal(t, the_caller); }
+
+static void count_part(void *context, int part, int parts)
+{
+    claim_count *c = context;
+    if (parts != c->parts) __atomic_fetch_add(&c->wrong, 1, __ATOMIC_RELAXED);
+    if (__atomic_load_n(&c->ran[part], __ATOMIC_RELAXED) != c->task) __atomic_fetch_add(&c->wrong, 1, __ATOMIC_RELAXED);
+    __atomic_store_n(&c->ran[part], c->task + 1, __ATOMIC_RELAXED);
+    __atomic_fetch_add(&c->by_worker_thread, !c->caller_is(pthread_self()), __ATOMIC_RELAXED);
+    for (volatile int spin = 0; spin < 3000; spin++) {  /* a part long enough for workers to take some */
+    }
+}
+
+static void every_part_runs_once_per_task(void)
+{
+    const int sizes[] = {2, 3, 8};
+    for (int s = 0; s < 3; s++) {
+        dt_pool *pool = dt_pool_create(sizes[s]);
+        CHECK(pool != NULL);
+        the_caller = pthread_self();
+        claim_count c = {.parts = sizes[s], .caller_is = is_the_caller};
+        for (c.task = 0; c.task < 20000; c.task++) dt_pool_run(pool, count_part, &c);
+        for (int p = 0; p < sizes[s]; p++) CHECK_MSG(c.ran[p] == 20000, "part %d of %d ran %u times", p, sizes[s], c.ran[p]);
+        CHECK_MSG(c.wrong == 0, "%u parts ran out of their task (pool of %d)", c.wrong, sizes[s]);
+        dt_test_report("pool of %d: %u of %u parts run by a worker thread", sizes[s], c.by_worker_thread,
+                       20000u * (unsigned)sizes[s]);
+        dt_pool_destroy(pool);
+    }
+}
+
+DT_TESTS(DT_TEST(refused_threads_are_an_error), DT_TEST(every_part_runs_once_per_task))
