@@ -6,12 +6,15 @@
 **   1. the coarse stage runs a grid over the parameters' ranges on the
 **      coarse variant of the scene and fits, per target KPI, a quadratic
 **      response surface in the normalized parameters;
-**   2. the fine stage minimizes the objective of that surface plus an
-**      offset per KPI (0 at first), runs the real scene there, and sets
-**      each offset to the mean difference between the fine runs and the
-**      surface at their points; it stops after its run budget, when the
-**      next point would repeat one already run, or when a run's objective
-**      is within the targets' scheduling noise.
+**   2. the fine stage minimizes the objective of that surface plus a
+**      correction per KPI (0 at first), runs the real scene there, and
+**      fits each correction to the differences between the fine runs and
+**      the surface at their points: their mean while there are fewer fine
+**      runs than parameters + 1, then a plane in the parameters, since a
+**      reduced box's trend is seldom the real scene's to the letter; it
+**      stops after its run budget, when the next point would repeat one
+**      already run, or when a run's objective is within the targets'
+**      scheduling noise.
 ** The objective is J = sum over targets of w ((y - target) / tolerance)^2;
 ** its noise floor is the same sum with the KPIs' scheduling noise in
 ** place of the residuals: below it no run can be told from another.
@@ -63,7 +66,7 @@ typedef struct calibration {
     int run_count;
     bool trace_exists;                   /* false until the first run creates it */
     dt_surface surface[DT_STUDY_MAX_TARGETS];
-    double offset[DT_STUDY_MAX_TARGETS]; /* fine minus surface, mean over the fine runs */
+    dt_surface correction[DT_STUDY_MAX_TARGETS]; /* fine minus surface, fitted to the fine runs */
     const char *stopped;                 /* why the fine stage ended */
 } calibration;
 
@@ -97,7 +100,8 @@ static double noise_floor(const dt_study *s)
 static double predicted_objective(const calibration *c, const double *unit)
 {
     double kpi[DT_STUDY_MAX_TARGETS];
-    for (int t = 0; t < c->study.target_count; t++) kpi[t] = dt_surface_value(&c->surface[t], unit) + c->offset[t];
+    for (int t = 0; t < c->study.target_count; t++)
+        kpi[t] = dt_surface_value(&c->surface[t], unit) + dt_surface_value(&c->correction[t], unit);
     return objective_of(&c->study, kpi);
 }
 
@@ -356,11 +360,12 @@ static int coarse_stage(calibration *c, dt_error *err)
             memcpy(p + (size_t)n * dims, c->runs[k].unit, sizeof(double) * (size_t)dims);
             y[n++] = c->runs[k].kpi[t];
         }
-        if (dt_surface_fit(&c->surface[t], dims, p, y, n))
+        c->correction[t] = (dt_surface){.dims = dims, .order = 0, .terms = 1};
+        if (dt_surface_fit(&c->surface[t], dims, 2, p, y, n))
             return dt_fail(err, DT_ERR_INPUT,
                            "%s: the coarse stage measured %s in %d of its %d runs: too few, or too few distinct "
                            "points, for a quadratic in %d parameter%s (%d terms)", s->file_name, s->targets[t].kpi,
-                           n, c->run_count, dims, dims == 1 ? "" : "s", dt_surface_terms(dims));
+                           n, c->run_count, dims, dims == 1 ? "" : "s", dt_surface_terms(dims, 2));
     }
     return 0;
 }
@@ -377,18 +382,22 @@ static bool already_run(const calibration *c, const double *unit)
     return false;
 }
 
-static void update_offsets(calibration *c)
+static void update_corrections(calibration *c)
 {
+    int dims = c->study.parameter_count;
     for (int t = 0; t < c->study.target_count; t++) {
-        double sum = 0;
+        double p[DT_STUDY_MAX_FINE * DT_SURFACE_MAX_DIMS], d[DT_STUDY_MAX_FINE];
         int n = 0;
         for (int k = 0; k < c->run_count; k++) {
             const study_run *r = &c->runs[k];
             if (r->stage != FINE || !isfinite(r->kpi[t])) continue;
-            sum += r->kpi[t] - dt_surface_value(&c->surface[t], r->unit);
-            n++;
+            memcpy(p + (size_t)n * dims, r->unit, sizeof(double) * (size_t)dims);
+            d[n++] = r->kpi[t] - dt_surface_value(&c->surface[t], r->unit);
         }
-        c->offset[t] = n ? sum / n : 0.0;
+        /* a plane once the runs determine one, else their mean (0 without any) */
+        if (n < dims + 1 || dt_surface_fit(&c->correction[t], dims, 1, p, d, n))
+            if (n == 0 || dt_surface_fit(&c->correction[t], dims, 0, p, d, n))
+                c->correction[t] = (dt_surface){.dims = dims, .order = 0, .terms = 1};
     }
 }
 
@@ -408,7 +417,7 @@ static int fine_stage(calibration *c, dt_error *err)
         memcpy(r->unit, unit, sizeof unit);
         set_values(&c->study, r);
         if (perform(c, r, err)) return -1;
-        update_offsets(c);
+        update_corrections(c);
         if (floor > 0 && r->objective <= floor) {
             c->stopped = "a run's objective is within the scheduling noise";
             break;
@@ -526,9 +535,14 @@ static char *write_report(const calibration *c)
     if (best) {
         fprintf(f, "\nfine stage: at most %d runs; it stopped because %s\n", s->fine_runs, c->stopped);
         print_runs(f, c, FINE);
-        fputs("  offsets fine - surface at the end:", f);
-        for (int t = 0; t < s->target_count; t++) fprintf(f, " K%d %+.4g", t + 1, c->offset[t]);
-        fputc('\n', f);
+        fputs("  corrections fine - surface at the end (in the normalized parameters):\n", f);
+        for (int t = 0; t < s->target_count; t++) {
+            const dt_surface *k = &c->correction[t];
+            fprintf(f, "    K%d %+.4g", t + 1, k->coefficient[0]);
+            for (int d = 0; d < (k->order ? s->parameter_count : 0); d++)
+                fprintf(f, " %+.4g u(%s)", k->coefficient[1 + d], s->parameters[d].name);
+            fputc('\n', f);
+        }
     } else {
         best = best_run(c, COARSE);
         double unit[DT_SURFACE_MAX_DIMS];

@@ -11,19 +11,21 @@
 #include <math.h>
 #include <string.h>
 
-int dt_surface_terms(int dims)
+int dt_surface_terms(int dims, int order)
 {
-    return 1 + dims + dims * (dims + 1) / 2;
+    return 1 + (order >= 1 ? dims : 0) + (order >= 2 ? dims * (dims + 1) / 2 : 0);
 }
 
-/* The basis at p: 1, p_0 .. p_{d-1}, then p_i p_j for i <= j. */
-static void basis(int dims, const double *p, double *out)
+/* The basis at p: 1, then p_0 .. p_{d-1}, then p_i p_j for i <= j. */
+static void basis(int dims, int order, const double *p, double *out)
 {
     int t = 0;
     out[t++] = 1.0;
-    for (int i = 0; i < dims; i++) out[t++] = p[i];
-    for (int i = 0; i < dims; i++)
-        for (int j = i; j < dims; j++) out[t++] = p[i] * p[j];
+    if (order >= 1)
+        for (int i = 0; i < dims; i++) out[t++] = p[i];
+    if (order >= 2)
+        for (int i = 0; i < dims; i++)
+            for (int j = i; j < dims; j++) out[t++] = p[i] * p[j];
 }
 
 static int solve(int n, double a[DT_SURFACE_MAX_TERMS][DT_SURFACE_MAX_TERMS + 1])
@@ -51,16 +53,17 @@ static int solve(int n, double a[DT_SURFACE_MAX_TERMS][DT_SURFACE_MAX_TERMS + 1]
     return 0;
 }
 
-int dt_surface_fit(dt_surface *s, int dims, const double *p, const double *y, int count)
+int dt_surface_fit(dt_surface *s, int dims, int order, const double *p, const double *y, int count)
 {
     memset(s, 0, sizeof *s);
     s->dims = dims;
-    s->terms = dt_surface_terms(dims);
-    if (dims < 1 || dims > DT_SURFACE_MAX_DIMS || count < s->terms) return -1;
+    s->order = order;
+    s->terms = dt_surface_terms(dims, order);
+    if (dims < 1 || dims > DT_SURFACE_MAX_DIMS || order < 0 || order > 2 || count < s->terms) return -1;
     double a[DT_SURFACE_MAX_TERMS][DT_SURFACE_MAX_TERMS + 1] = {{0}};
     double phi[DT_SURFACE_MAX_TERMS];
     for (int k = 0; k < count; k++) {
-        basis(dims, p + (size_t)k * dims, phi);
+        basis(dims, order, p + (size_t)k * dims, phi);
         for (int i = 0; i < s->terms; i++) {
             for (int j = 0; j < s->terms; j++) a[i][j] += phi[i] * phi[j];
             a[i][s->terms] += phi[i] * y[k];
@@ -82,7 +85,7 @@ int dt_surface_fit(dt_surface *s, int dims, const double *p, const double *y, in
 double dt_surface_value(const dt_surface *s, const double *p)
 {
     double phi[DT_SURFACE_MAX_TERMS], v = 0;
-    basis(s->dims, p, phi);
+    basis(s->dims, s->order, p, phi);
     for (int i = 0; i < s->terms; i++) v += s->coefficient[i] * phi[i];
     return v;
 }

@@ -23,7 +23,7 @@ static void recovers_an_exact_quadratic_in_two_parameters(void)
         y[k] = quadratic(p + 2 * k);
     }
     dt_surface s;
-    CHECK(dt_surface_fit(&s, 2, p, y, 16) == 0);
+    CHECK(dt_surface_fit(&s, 2, 2, p, y, 16) == 0);
     CHECK(s.terms == 6);
     const double expected[6] = {2, -1, 3, 0.5, -4, 1.5};  /* 1, p0, p1, p0^2, p0 p1, p1^2 */
     for (int t = 0; t < 6; t++) CHECK_NEAR(s.coefficient[t], expected[t], 1e-12);
@@ -40,7 +40,7 @@ static void fits_noisy_points_by_least_squares(void)
     const double p[5] = {0, 0.25, 0.5, 0.75, 1};
     const double y[5] = {0.1, 0.15, 0.6, 0.65, 1.1};
     dt_surface s;
-    CHECK(dt_surface_fit(&s, 1, p, y, 5) == 0);
+    CHECK(dt_surface_fit(&s, 1, 2, p, y, 5) == 0);
     double residual_sum = 0;
     for (int k = 0; k < 5; k++) residual_sum += y[k] - dt_surface_value(&s, &p[k]);
     CHECK_NEAR(residual_sum, 0.0, 1e-12);
@@ -65,12 +65,18 @@ static void refuses_points_that_do_not_determine_it(void)
 {
     dt_surface s;
     const double two[2] = {0, 1}, y2[2] = {1, 2};
-    CHECK(dt_surface_fit(&s, 1, two, y2, 2) == -1);        /* 2 points, 3 terms */
+    CHECK(dt_surface_fit(&s, 1, 2, two, y2, 2) == -1);     /* 2 points, 3 terms */
+    CHECK(dt_surface_fit(&s, 1, 1, two, y2, 2) == 0);      /* a line through them */
+    CHECK_NEAR(s.coefficient[0], 1.0, 1e-15);
+    CHECK_NEAR(s.coefficient[1], 1.0, 1e-15);
     /* six points of a 2-D quadratic all on the line p1 = p0 */
     double line[12], y[6];
     for (int k = 0; k < 6; k++) line[2 * k] = line[2 * k + 1] = k / 5.0, y[k] = k;
-    CHECK(dt_surface_fit(&s, 2, line, y, 6) == -1);
-    CHECK(dt_surface_fit(&s, 4, line, y, 6) == -1);        /* more parameters than it takes */
+    CHECK(dt_surface_fit(&s, 2, 2, line, y, 6) == -1);
+    CHECK(dt_surface_fit(&s, 2, 1, line, y, 6) == -1);     /* nor a plane */
+    CHECK(dt_surface_fit(&s, 2, 0, line, y, 6) == 0);      /* but their mean */
+    CHECK_NEAR(s.coefficient[0], 2.5, 1e-15);
+    CHECK(dt_surface_fit(&s, 4, 2, line, y, 6) == -1);     /* more parameters than it takes */
 }
 
 DT_TESTS(DT_TEST(recovers_an_exact_quadratic_in_two_parameters), DT_TEST(fits_noisy_points_by_least_squares),
