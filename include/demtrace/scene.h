@@ -184,6 +184,8 @@ typedef struct dt_scene {
 typedef struct dt_override {
     const char *path;
     const char *value;
+    const char *origin;   /* where it came from, for messages ("the study file
+                          ** s.json"); NULL: the command line */
 } dt_override;
 
 /* Parse, override, select a case ("" or NULL: the scene must have no cases,

@@ -51,8 +51,11 @@ static const char *origin_of(const dt_jctx *c, const char *path, char *buf,
 {
     if (!path || !path[0]) return "";
     for (int k = c->override_count - 1; k >= 0; k--)
-        if (c->overrides[k].path && covers(c->overrides[k].path, path))
-            return " (set on the command line)";
+        if (c->overrides[k].path && covers(c->overrides[k].path, path)) {
+            if (!c->overrides[k].origin) return " (set on the command line)";
+            snprintf(buf, size, " (set by %s)", c->overrides[k].origin);
+            return buf;
+        }
     if (c->case_set) {
         const char *key;
         json_t *value;

@@ -168,13 +168,16 @@ static int apply_command_line(const dt_jctx *c, json_t *root,
 {
     for (int k = 0; k < count; k++) {
         const char *path = overrides[k].path ? overrides[k].path : "";
+        char where[300];
+        if (overrides[k].origin) snprintf(where, sizeof where, "%s: set", overrides[k].origin);
+        else snprintf(where, sizeof where, "command line: --set");
         if (path_starts_with(path, "cases") || path_starts_with(path, "case"))
             return dt_fail(c->err, DT_ERR_INPUT,
-                           "command line: --set %s: the cases cannot be "
-                           "overridden; select a case instead", path);
+                           "%s %s: the cases cannot be "
+                           "overridden; select a case instead", where, path);
         json_t *value = dt_override_value(overrides[k].value ? overrides[k].value : "");
         if (!value) return dt_fail(c->err, DT_ERR_INTERNAL, "out of memory");
-        if (dt_override_apply(root, path, value, "command line: --set", c->err) < 0)
+        if (dt_override_apply(root, path, value, where, c->err) < 0)
             return -1;
     }
     return 0;

@@ -138,23 +138,24 @@ static void label_of(const calibration *c, const study_run *r, char *out, size_t
         n += snprintf(out + n, size - (size_t)n, " %s=%.17g", c->study.parameters[p].name, r->value[p]);
 }
 
-static void add_sets(const dt_study_sets *sets, dt_override *out, int *count)
+static void add_sets(const dt_study_sets *sets, const char *origin, dt_override *out, int *count)
 {
-    for (int k = 0; k < sets->count; k++) out[(*count)++] = (dt_override){sets->path[k], sets->value[k]};
+    for (int k = 0; k < sets->count; k++) out[(*count)++] = (dt_override){sets->path[k], sets->value[k], origin};
 }
 
 static int load_scene(const calibration *c, const study_run *r, dt_scene *scene, dt_error *err)
 {
     const dt_study *s = &c->study;
     dt_override overrides[MAX_OVERRIDES];
-    char values[DT_SURFACE_MAX_DIMS][32];
+    char values[DT_SURFACE_MAX_DIMS][32], origin[DT_STUDY_TEXT + 16];
+    snprintf(origin, sizeof origin, "the study file %s", s->file_name);
     int count = 0;
-    add_sets(&s->common, overrides, &count);
-    add_sets(r->stage == COARSE ? &s->coarse_sets : &s->fine_sets, overrides, &count);
+    add_sets(&s->common, origin, overrides, &count);
+    add_sets(r->stage == COARSE ? &s->coarse_sets : &s->fine_sets, origin, overrides, &count);
     for (int p = 0; p < s->parameter_count; p++) {
         snprintf(values[p], sizeof values[p], "%.17g", r->value[p]);
         for (int k = 0; k < s->parameters[p].path_count; k++)
-            overrides[count++] = (dt_override){s->parameters[p].paths[k], values[p]};
+            overrides[count++] = (dt_override){s->parameters[p].paths[k], values[p], origin};
     }
     dt_scene_init(scene);
     return dt_scene_load(s->scene_path, overrides, count, NULL, scene, err);

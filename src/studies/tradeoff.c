@@ -202,11 +202,11 @@ static int load_setting(const study *st, const setting *s, dt_scene *scene, dt_e
     char dt[32], skin[32];
     snprintf(dt, sizeof dt, "%.17g", s->dt);
     snprintf(skin, sizeof skin, "%.17g", s->skin);
-    list[n++] = (dt_override){"time_step", dt};
-    list[n++] = (dt_override){"integrator", dt_integrator_name(s->integrator)};
-    list[n++] = (dt_override){"skin", skin};
+    list[n++] = (dt_override){.path = "time_step", .value = dt};
+    list[n++] = (dt_override){.path = "integrator", .value = dt_integrator_name(s->integrator)};
+    list[n++] = (dt_override){.path = "skin", .value = skin};
     /* a peak or a time in contact needs every step, whatever the scene samples */
-    if (needs_series(&st->f)) list[n++] = (dt_override){"output.kpi_every", "1"};
+    if (needs_series(&st->f)) list[n++] = (dt_override){.path = "output.kpi_every", .value = "1"};
     int rc = dt_scene_load(o->scene_path, list, n, o->case_name, scene, err);
     free(list);
     return rc;

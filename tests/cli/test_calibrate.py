@@ -184,7 +184,9 @@ def test_calibrate_bad_study_files_name_the_file_the_key_and_what_was_expected(t
         code, _, err = calibrate(tmp, "--force", "--quiet", check=False)
         assert code == 2, (study, code, err)
         if message is None:  # a scene path that names nothing: the scene loader's own message
-            assert err.startswith("collision.json: interactions[0].restitutio"), err
+            assert err.strip() == ("collision.json: interactions[0].restitutio: unknown key; expected one of materials, "
+                                   "model, restitution, friction, rolling_friction, beta_normal, beta_tangential, "
+                                   "clamp_normal_force, eepa (set by the study file study.json)"), err
             report(f"bad scene path: {err.strip()}")
             continue
         assert err.strip() == message, f"\n  {err.strip()!r}\nexpected\n  {message!r}"

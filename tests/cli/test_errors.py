@@ -106,7 +106,7 @@ def test_bad_cli_arguments(tmp):
     expect(tmp, ["run", name, "--case", "nope"],
            'c.json: cases: unknown case "nope"; defined: mu_r0, mu_r0.1, mu_r0.2')
     expect(tmp, ["run", "missing.json"], "missing.json: cannot open: No such file or directory")
-    expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info verify export report kpi audit tradeoff bisect diff positions '
+    expect(tmp, ["frobnicate"], 'demtrace: unknown command "frobnicate"; expected one of: run replay resume info verify export report kpi audit tradeoff calibrate bisect diff positions '
            'convert deck import (demtrace --help lists them)')
 
 

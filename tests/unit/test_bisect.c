@@ -24,7 +24,7 @@ static int load_b(dt_scene *scene)
     const char *source = getenv("DEMTRACE_SOURCE");
     char path[1024];
     snprintf(path, sizeof path, "%s/scenes/B-shear-collision.json", source ? source : ".");
-    dt_override set[] = {{"duration", "0.1"}};
+    dt_override set[] = {{"duration", "0.1", NULL}};
     dt_error err;
     if (dt_scene_load(path, set, 1, "mu0.3-e1", scene, &err)) {
         printf("  %s\n", err.message);

@@ -264,17 +264,17 @@ static void drawdown_errors(void)
                        "got a solid fraction of 1.394");
     snprintf(text, sizeof text, DRAWDOWN, "0", 10);
     EXPECT_ERROR(text, "scene.json: drawdown.scale: expected a number > 0, got 0");
-    dt_override set[] = {{"drawdown.floor_z", "1.5"}};
+    dt_override set[] = {{"drawdown.floor_z", "1.5", NULL}};
     snprintf(text, sizeof text, DRAWDOWN, "1", 10);
     EXPECT_LOAD_ERROR(text, set, 1, NULL,
                       "scene.json: drawdown.floor_z: expected a number in (0, 1), got 1.5 "
                       "(set on the command line)");
     dt_override wall[] = {{"walls", "[{\"name\": \"slide_left\", \"type\": \"plane\","
-                                    " \"point\": [0,0,0], \"normal\": [0,0,1]}]"}};
+                                    " \"point\": [0,0,0], \"normal\": [0,0,1]}]", NULL}};
     EXPECT_LOAD_ERROR(text, wall, 1, NULL,
                       "scene.json: drawdown: the wall name \"slide_left\" is taken by "
                       "walls[0]; expected the draw-down walls' names to be free");
-    dt_override no_drawdown[] = {{"drawdown", "null"}};
+    dt_override no_drawdown[] = {{"drawdown", "null", NULL}};
     /* Without a draw-down there is no compartment to default to. */
     EXPECT_LOAD_ERROR(text, no_drawdown, 1, NULL,
                       "scene.json: drawdown: expected an object, got null (set on the "

@@ -11,11 +11,11 @@
 
 static void object_keys_and_array_indices(void)
 {
-    dt_override set[] = {{"materials.glass.density", "2000"},
-                         {"interactions[0].restitution", "0.5"},
-                         {"particles[1].velocity", "[-2, 0, 0]"},
-                         {"gravity", "[0,0,-9.81]"},
-                         {"allow_large_time_step", "true"}};
+    dt_override set[] = {{"materials.glass.density", "2000", NULL},
+                         {"interactions[0].restitution", "0.5", NULL},
+                         {"particles[1].velocity", "[-2, 0, 0]", NULL},
+                         {"gravity", "[0,0,-9.81]", NULL},
+                         {"allow_large_time_step", "true", NULL}};
     dt_scene s;
     dt_error e;
     CHECK_MSG(load_q(scene_with(NULL, NULL, NULL, NULL), set, N(set), NULL, &s, &e) == 0,
@@ -32,13 +32,13 @@ static void object_keys_and_array_indices(void)
 
 static void bare_strings_and_created_keys(void)
 {
-    dt_override set[] = {{"integrator", "symplectic_euler"},
-                         {"name", "\"quoted\""},
-                         {"interactions[0].rolling_friction", "0.1"},
-                         {"skin", "0.01"},
-                         {"materials.steel", "{\"youngs_modulus\": 2e11, \"poisson\": 0.3}"},
+    dt_override set[] = {{"integrator", "symplectic_euler", NULL},
+                         {"name", "\"quoted\"", NULL},
+                         {"interactions[0].rolling_friction", "0.1", NULL},
+                         {"skin", "0.01", NULL},
+                         {"materials.steel", "{\"youngs_modulus\": 2e11, \"poisson\": 0.3}", NULL},
                          {"walls", "[{\"name\": \"floor\", \"type\": \"plane\", \"point\": [0,0,-1],"
-                                   " \"normal\": [0,0,1]}]"}};
+                                   " \"normal\": [0,0,1]}]", NULL}};
     dt_scene s;
     dt_error e;
     CHECK_MSG(load_q(scene_with(NULL, NULL, NULL, NULL), set, N(set), NULL, &s, &e) == 0,
@@ -54,7 +54,7 @@ static void bare_strings_and_created_keys(void)
 
 static void later_overrides_win(void)
 {
-    dt_override set[] = {{"duration", "1"}, {"duration", "2"}};
+    dt_override set[] = {{"duration", "1", NULL}, {"duration", "2", NULL}};
     dt_scene s;
     dt_error e;
     CHECK(load_q(scene_with(NULL, NULL, NULL, NULL), set, N(set), NULL, &s, &e) == 0);
@@ -64,7 +64,7 @@ static void later_overrides_win(void)
 
 #define EXPECT_SET_ERROR(path, value, expected)                                \
     do {                                                                       \
-        dt_override one_[] = {{(path), (value)}};                              \
+        dt_override one_[] = {{(path), (value), NULL}};                              \
         EXPECT_LOAD_ERROR(scene_with(NULL, NULL, NULL, NULL), one_, 1, NULL,   \
                           (expected));                                         \
     } while (0)
@@ -152,7 +152,7 @@ static void cases_select_and_apply(void)
     dt_scene_free(&again);
     dt_scene_free(&s);
     /* The command line is applied after the case. */
-    dt_override set[] = {{"interactions[0].restitution", "0.5"}};
+    dt_override set[] = {{"interactions[0].restitution", "0.5", NULL}};
     CHECK(load_q(scene_with(CASES, NULL, NULL, NULL), set, 1, "e0.01", &s, &e) == 0);
     CHECK(s.interactions[0].restitution == 0.5);
     dt_scene_free(&s);

@@ -172,8 +172,8 @@ static void small_drawdown(dt_scene *scene)
     char path[1024];
     const char *source = getenv("DEMTRACE_SOURCE");
     snprintf(path, sizeof path, "%s/scenes/D-drawdown-reduced.json", source ? source : ".");
-    const dt_override set[] = {{"particles.generate.count", "60"}, {"duration", "0.006"},
-                               {"drawdown.t_open", "0.003"}, {"output.kpi_every", "10"}};
+    const dt_override set[] = {{"particles.generate.count", "60", NULL}, {"duration", "0.006", NULL},
+                               {"drawdown.t_open", "0.003", NULL}, {"output.kpi_every", "10", NULL}};
     dt_error err;
     dt_scene_init(scene);
     CHECK_MSG(dt_scene_load(path, set, 4, NULL, scene, &err) == 0, "%s", err.message);
