@@ -58,6 +58,7 @@
 */
 #include "engine/atomic_add.h"
 #include "engine/contact_batch.h"
+#include "engine/contact_gather.h"
 #include "engine/contact_record.h"
 #include "common/pool.h"
 #include "engine/world_impl.h"
@@ -163,49 +164,6 @@ typedef struct force_output {
     unsigned char *pair_record, *wall_record;  /* next record, or NULL: keep none */
 } force_output;
 
-/* Lane `l` takes contact k's history. */
-__attribute__((always_inline)) static inline void gather_history(dt_contact_batch *b, int l, const dt_contact_list *list,
-                                                                 int k, const bool rolling)
-{
-    const double *s = &list->spring[3 * k];
-    b->sx[l] = s[0]; b->sy[l] = s[1]; b->sz[l] = s[2];
-    if (rolling) {
-        const double *m = &list->rolling[3 * k];
-        b->rx[l] = m[0]; b->ry[l] = m[1]; b->rz[l] = m[2];
-    }
-}
-
-/* What every pair of row i reads of particle i, loaded once per row (the
-** compiler cannot keep it in registers itself: the batch's stores might,
-** as far as it knows, overwrite the particle arrays). A packed copy of all
-** particles for the partners' loads too was measured 4 % slower: the
-** settled bed's partners are already near in memory, and the copy costs a
-** pass per step. */
-typedef struct row_particle {
-    double x[3], v[3], w[3];
-    double radius, mass;
-    int32_t material, pad;
-} row_particle;
-
-__attribute__((always_inline)) static inline row_particle load_row_particle(const dt_world *world, int i)
-{
-    const dt_particles *p = &world->particles;
-    row_particle r = {{p->px[i], p->py[i], p->pz[i]}, {p->vx[i], p->vy[i], p->vz[i]},
-                      {p->wx[i], p->wy[i], p->wz[i]}, p->radius[i], p->mass[i], p->material[i], 0};
-    return r;
-}
-
-/* Whether the partner j of row `a` touches it. Written so that a NaN
-** distance counts as apart: a non-finite particle must not spread into its
-** partners before the check names it. */
-__attribute__((always_inline)) static inline bool touches(const double *px, const double *py, const double *pz,
-                                                          const double *radius, const row_particle *a, int j)
-{
-    double d[3] = {px[j] - a->x[0], py[j] - a->x[1], pz[j] - a->x[2]};
-    double sum = a->radius + radius[j];
-    return dt_dot3(d, d) < sum * sum;
-}
-
 /* The particle pairs [k, k_end) of row `a` that touch, appended in list
 ** order to `live` from position `count`, which has room for them all;
 ** returns the new count. No branch on each pair: whether a listed pair
@@ -213,7 +171,7 @@ __attribute__((always_inline)) static inline bool touches(const double *px, cons
 ** stopped touching has its slots cleared after the loop, the rare row
 ** that has one being tested again: a call inside the loop would make the
 ** compiler reload every array pointer for each pair. */
-__attribute__((always_inline)) static inline int touching_pairs(dt_world *world, const row_particle *a, int k,
+__attribute__((always_inline)) static inline int touching_pairs(dt_world *world, const dt_row_particle *a, int k,
                                                                 int k_end, int32_t *live, int count)
 {
     dt_contact_list *pp = &world->pp;
@@ -223,80 +181,24 @@ __attribute__((always_inline)) static inline int touching_pairs(dt_world *world,
     const uint8_t *touching = pp->touching;
     bool stopped = false;
     for (int q = k; q < k_end; q++) {
-        bool now = touches(px, py, pz, radius, a, partner[q]);
+        bool now = dt_touches(px, py, pz, radius, a, partner[q]);
         stopped |= !now & (touching[q] != 0);
         live[count] = q;
         count += now;
     }
     if (stopped)
         for (int q = k; q < k_end; q++)
-            if (touching[q] && !touches(px, py, pz, radius, a, partner[q])) dt_contact_clear(pp, q);
+            if (touching[q] && !dt_touches(px, py, pz, radius, a, partner[q])) dt_contact_clear(pp, q);
     return count;
 }
 
-/* Touching particle pair k of row `a` into the next lane of the pairs'
-** batch, which has room. */
-__attribute__((always_inline)) static inline void gather_pair(dt_world *world, const row_particle *a, int k,
-                                                              const bool rolling, dt_contact_batch *b)
-{
-    const dt_contact_list *pp = &world->pp;
-    const dt_particles *p = &world->particles;
-    int j = pp->j[k];
-    int l = b->count++;
-    b->contact[l] = k;
-    b->params[l] = a->material * world->material_count + p->material[j];
-    b->nx[l] = p->px[j] - a->x[0]; b->ny[l] = p->py[j] - a->x[1]; b->nz[l] = p->pz[j] - a->x[2];
-    b->ri[l] = a->radius; b->rj[l] = p->radius[j];
-    b->mi[l] = a->mass; b->mj[l] = p->mass[j];
-    b->vx[l] = a->v[0] - p->vx[j]; b->vy[l] = a->v[1] - p->vy[j]; b->vz[l] = a->v[2] - p->vz[j];
-    b->wx[l] = a->w[0]; b->wy[l] = a->w[1]; b->wz[l] = a->w[2];
-    b->wjx[l] = p->wx[j]; b->wjy[l] = p->wy[j]; b->wjz[l] = p->wz[j];
-    gather_history(b, l, pp, k, rolling);
-}
-
 /* Wall contact k of row `a`: its geometry into the next lane of the walls'
-** batch (which has room) when it touches, its slots cleared when it stopped
-** touching. Wall contacts are few (4 % of the
-** listed contacts on the bench bed), so this one branches. */
-__attribute__((always_inline)) static inline void collect_wall(dt_world *world, const row_particle *a, int k,
+** batch (which has room) when it touches (engine/contact_gather.h), its
+** slots cleared when it stopped touching. */
+__attribute__((always_inline)) static inline void collect_wall(dt_world *world, const dt_row_particle *a, int k,
                                                                const bool rolling, dt_contact_batch *b)
 {
-    dt_contact_list *pw = &world->pw;
-    const dt_wall *wall = &world->walls[pw->j[k]];
-    const double *x = a->x;
-    double nearest[3];
-    double distance = dt_wall_nearest_point(wall, x, nearest);
-    double ri = a->radius;
-    if (!(distance < ri)) {
-        if (pw->touching[k]) dt_contact_clear(pw, k);
-        return;
-    }
-    double n[3];
-    if (wall->kind == DT_WALL_PLANE || distance == 0.0) {
-        for (int c = 0; c < 3; c++) n[c] = -wall->normal[c];
-    } else {
-        double inv = 1.0 / distance;
-        for (int c = 0; c < 3; c++) n[c] = (nearest[c] - x[c]) * inv;
-    }
-    double overlap = ri - distance, arm = ri - 0.5 * overlap;
-    const double *wi = a->w;
-    double wi_n[3];
-    dt_cross3(wi, n, wi_n);
-    int wall_material = wall->material >= 0 ? wall->material : a->material;
-    int l = b->count++;
-    b->contact[l] = k;
-    b->params[l] = a->material * world->material_count + wall_material;
-    b->nx[l] = n[0]; b->ny[l] = n[1]; b->nz[l] = n[2];
-    b->overlap[l] = overlap;
-    b->r_eff[l] = ri;
-    b->m_eff[l] = a->mass;
-    b->arm_i[l] = arm;
-    b->arm_j[l] = 0.0;
-    b->vx[l] = a->v[0] + arm * wi_n[0] - wall->velocity[0];
-    b->vy[l] = a->v[1] + arm * wi_n[1] - wall->velocity[1];
-    b->vz[l] = a->v[2] + arm * wi_n[2] - wall->velocity[2];
-    b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
-    gather_history(b, l, pw, k, rolling);
+    if (!dt_gather_wall(world, a, k, rolling, b) && world->pw.touching[k]) dt_contact_clear(&world->pw, k);
 }
 
 /* The law over a batch, the updated history into its contacts (and its
@@ -473,7 +375,7 @@ static void rebalance_rows(dt_world *world, int workers)
 }
 
 
-__attribute__((always_inline)) static inline void collect_wall_room(dt_world *world, const row_particle *a, int k,
+__attribute__((always_inline)) static inline void collect_wall_room(dt_world *world, const dt_row_particle *a, int k,
                                                                     const bool rolling, force_output *out)
 {
     if (out->walls->count == DT_BATCH_LANES) evaluate_batches(world, rolling, out);
@@ -509,7 +411,7 @@ __attribute__((always_inline)) static inline void evaluate_and_add_atomically(dt
 
 /* Gather touching pair k, evaluating the batches first when the pairs' is
 ** full (and, in schedule order, adding them with atomics). */
-__attribute__((always_inline)) static inline void gather_pair_room(dt_world *world, const row_particle *a, int k,
+__attribute__((always_inline)) static inline void gather_pair_room(dt_world *world, const dt_row_particle *a, int k,
                                                                    const bool eepa, const bool rolling,
                                                                    const bool atomic, force_output *out)
 {
@@ -517,7 +419,7 @@ __attribute__((always_inline)) static inline void gather_pair_room(dt_world *wor
         if (atomic) evaluate_and_add_atomically(world, eepa, rolling, out);
         else evaluate_batches(world, rolling, out);
     }
-    gather_pair(world, a, k, rolling, out->pairs);
+    dt_gather_pair(world, a, k, rolling, out->pairs);
 }
 
 /* Deterministic phase A: the touching outgoing pairs of rows [begin, end)
@@ -537,7 +439,7 @@ __attribute__((always_inline)) static inline void outgoing_pairs(dt_world *world
         int row_start = pp->start[i], row_end = pp->start[i + 1], k = row_end, owner_end = owner->end_row;
         if (k == row_start || pp->j[k - 1] < owner_end) continue;
         while (k > row_start && pp->j[k - 1] >= owner_end) k--;
-        row_particle a = load_row_particle(world, i);
+        dt_row_particle a = dt_load_row_particle(world, i);
         int first = count;
         count = touching_pairs(world, &a, k, row_end, outgoing, count);
         for (int o = first; o < count; o++) gather_pair_room(world, &a, outgoing[o], eepa, rolling, false, out);
@@ -663,7 +565,7 @@ __attribute__((always_inline)) static inline void owned_rows(dt_world *world, in
             /* the row's touching inner pairs onto the live list, without a
             ** branch on each (whether a listed pair touches follows no
             ** pattern a branch predictor can learn), then into lanes */
-            row_particle a = load_row_particle(world, row);
+            dt_row_particle a = dt_load_row_particle(world, row);
             int row_live = live_count, k = pp->start[row], inner_end = pp->start[row + 1];
             while (inner_end > k && pp->j[inner_end - 1] >= end) inner_end--;
             live_count = touching_pairs(world, &a, k, inner_end, live, live_count);
@@ -689,7 +591,7 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
     for (int k = pairs_begin; k < pairs_end;) {
         int i = pp->i[k], row_end = pp->start[i + 1] < pairs_end ? pp->start[i + 1] : pairs_end;
-        row_particle a = load_row_particle(world, i);
+        dt_row_particle a = dt_load_row_particle(world, i);
         int live_count = touching_pairs(world, &a, k, row_end, live, 0);
         for (int c = 0; c < live_count; c++) gather_pair_room(world, &a, live[c], eepa, rolling, true, out);
         k = row_end;
@@ -697,7 +599,7 @@ __attribute__((always_inline)) static inline void schedule_order(dt_world *world
     evaluate_and_add_atomically(world, eepa, rolling, out);
     for (int i = begin; i < end; i++) {
         if (pw->start[i] == pw->start[i + 1]) continue;
-        row_particle a = load_row_particle(world, i);
+        dt_row_particle a = dt_load_row_particle(world, i);
         for (int k = pw->start[i]; k < pw->start[i + 1]; k++) {
             if (out->walls->count == DT_BATCH_LANES) evaluate_and_add_atomically(world, eepa, rolling, out);
             collect_wall(world, &a, k, rolling, out->walls);
