@@ -93,6 +93,53 @@ void dt_world_contact_counts(const dt_world *world, int *counts);
 /* The time step, s. */
 double dt_world_time_step(const dt_world *world);
 
+/* ---- the contacts of a force evaluation ----------------------------------
+** Every contact live at one force evaluation, with what the contact law
+** gave it: the per-contact forces the step sums, which the world keeps
+** nowhere (a particle pair's force goes from the kernel's lanes into the
+** particles' totals). They are evaluated by a pass of their own over the
+** same gathering and the same law as the kernels', from a copy of each
+** contact's history (engine/contact_forces.c), so each is the bits the
+** kernel added: particle i's force is m g, then its particle contacts by
+** increasing partner id (a pair (i, j) adds `force` to i and its negation
+** to j), then its wall contacts by wall index (docs/figures.md, "The
+** contact network", and tests/cli/test_vtk.py, which adds them up). */
+
+typedef struct dt_contact_force {
+    int32_t i;              /* particle */
+    int32_t j;              /* partner particle (i < j), or the wall's index */
+    bool wall;              /* j is a wall */
+    double overlap;         /* delta > 0, m */
+    double normal[3];       /* unit normal from i towards j, or into the wall */
+    double fn_elastic;      /* elastic normal force, N (repulsive > 0) */
+    double fn_total;        /* normal force with damping, N: the normal part of `force` is -fn_total normal */
+    double force[3];        /* force on i, N: normal and tangential (j takes its negation) */
+} dt_contact_force;
+
+typedef struct dt_contact_forces {
+    int count;              /* contacts: the first pair_count particle pairs by (i, j), then wall contacts by (i, wall) */
+    int pair_count;
+    int capacity;
+    dt_contact_force *contact;
+} dt_contact_forces;
+
+void dt_contact_forces_free(dt_contact_forces *contacts);
+
+/* dt_world_step, keeping in *contacts (emptied first) every contact live
+** at the step's force evaluation: the contacts whose sums the particles'
+** force arrays hold after the step. -1 with err as dt_world_step, or when
+** out of memory for the list (the step is then incomplete: the world must
+** not be stepped on). */
+int dt_world_step_with_contacts(dt_world *world, dt_contact_forces *contacts, dt_error *err);
+
+/* For a world at step 0: the contacts of the force evaluation at t = 0 that
+** an integrator evaluating after the drift makes when the world is built
+** (velocity Verlet; every contact is new then, its history empty); none
+** for one whose first step makes the first evaluation (the Euler
+** integrators). -1 with err when the world is not at step 0
+** (DT_ERR_INPUT) or out of memory. */
+int dt_world_initial_contacts(const dt_world *world, dt_contact_forces *contacts, dt_error *err);
+
 /* Smallest Rayleigh time step over the scene's particles, s. */
 double dt_world_rayleigh_time_step(const dt_world *world);
 

@@ -6,6 +6,7 @@ demtrace_sources += files(
   'neighbour.c',
   'contact_batch.c',
   'forces.c',
+  'contact_forces.c',
   'step.c',
   'validity.c',
   'world.c',

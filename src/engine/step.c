@@ -6,6 +6,8 @@
 **                                      non-deterministic mode the force
 **                                      accumulators restart at m g
 **   walls, gravity at the evaluation time; neighbour lists if needed
+**   (dt_world_step_with_contacts: the contacts and their forces kept,
+**   contact_forces.c, from the state the kernels read next)
 **   forces  (parallel over rows)       every contact evaluated once, each
 **                                      particle's total in canonical order
 **   after   (parallel over particles)  integrator's second stage,
@@ -87,7 +89,9 @@ int dt_world_prepare_forces(dt_world *world, uint64_t eval_step, dt_error *err)
     return 0;
 }
 
-int dt_world_step(dt_world *world, dt_error *err)
+/* One step; contacts: also keep the contacts of its force evaluation,
+** collected where the kernels are about to evaluate them. */
+static int step(dt_world *world, dt_contact_forces *contacts, dt_error *err)
 {
     const dt_integrator *integrator = world->integrator;
     uint64_t eval_step = integrator->forces_after_drift ? world->step + 1 : world->step;
@@ -101,6 +105,8 @@ int dt_world_step(dt_world *world, dt_error *err)
         world->step = eval_step;
         return -1;
     }
+    if (contacts && dt_contact_forces_collect(world, false, contacts, err))
+        return dt_error_prefix(err, "step %llu: ", (unsigned long long)world->step);
     /* The history this evaluation leaves is the state's at the end of the
     ** step, whatever the integrator: records kept now describe step + 1. */
     int recorded = dt_forces_evaluate(world, world->record_stride &&
@@ -121,6 +127,16 @@ int dt_world_step(dt_world *world, dt_error *err)
                        "the time step %.3g s may be too large for these contacts",
                        (unsigned long long)world->step, dt_world_time(world), bad, world->dt);
     return 0;
+}
+
+int dt_world_step(dt_world *world, dt_error *err)
+{
+    return step(world, NULL, err);
+}
+
+int dt_world_step_with_contacts(dt_world *world, dt_contact_forces *contacts, dt_error *err)
+{
+    return step(world, contacts, err);
 }
 
 static void phase_gravity_only(void *context, int worker, int workers)

@@ -139,6 +139,12 @@ void dt_neighbour_free(dt_world *world);
 ** when out of memory (the contacts are then part-updated: the run must
 ** stop, as it does on any step error). */
 int dt_forces_evaluate(dt_world *world, bool keep_records);
+/* Every contact that the next dt_forces_evaluate will find live, with the
+** force it will give it, into *out, the world unchanged
+** (contact_forces.c). fresh: as new contacts, with empty history (the
+** evaluation at t = 0 of a world just built). -1 with err when out of
+** memory. */
+int dt_contact_forces_collect(const dt_world *world, bool fresh, dt_contact_forces *out, dt_error *err);
 /* Forces restart at m g, torques at 0, for particles [begin, end). */
 void dt_gravity_only_range(dt_world *world, int begin, int end);
 void dt_walls_update(dt_world *world, double t);

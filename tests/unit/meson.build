@@ -1,7 +1,7 @@
 fixtures = static_library('fixtures', files('fixtures.c'), dependencies : [demtrace_dep])
 fixtures_dep = declare_dependency(link_with : fixtures, dependencies : [demtrace_dep, harness_dep])
 foreach t : ['collision', 'pair_law', 'eepa', 'rolling', 'neighbour', 'determinism', 'stability',
-           'contact_batch', 'pool', 'portable_math']
+           'contact_batch', 'contact_forces', 'pool', 'portable_math']
   exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
   test(t, exe, suite : 'unit', env : test_env, timeout : 300)
 endforeach
