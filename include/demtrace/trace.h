@@ -212,6 +212,15 @@ int dt_trace_load_scene(dt_trace *trace, const dt_trace_run_info *info, dt_scene
 dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
                             dt_scene *loaded, dt_error *err);
 
+/* The same world, and into *contacts the contacts of the force evaluation
+** that made its state (dt_world_step_with_contacts): the run's state at
+** step - 1 is rebuilt and stepped once, so a snapshot at `step` itself is
+** not restored but reached by stepping from the one before it (up to a
+** snapshot interval of steps more; the same bits). At step 0, the initial
+** evaluation's (dt_world_initial_contacts). */
+dt_world *dt_trace_world_with_contacts(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
+                                       dt_scene *loaded, dt_contact_forces *contacts, dt_error *err);
+
 /* The world's state as CSV: "id,x,y,z,vx,vy,vz,wx,wy,wz,radius", one row
 ** per particle, SI units, 17 significant digits (exact doubles). */
 int dt_trace_export_csv(const dt_world *world, const char *csv_path, dt_error *err);

@@ -1,6 +1,7 @@
 /*
 ** One state as XML VTK (include/demtrace/vtk.h): the spheres as an
-** unstructured grid of vertices, the walls as polygons.
+** unstructured grid of vertices, the walls as polygons, the contact
+** network as lines.
 **
 ** Every array is binary, zlib-compressed (export/vtk_binary.h): the exact
 ** doubles of the state, as the CSV export's %.17g gives them, in about a
@@ -40,7 +41,7 @@ static int integers(dt_out_file *v, const char *type, const char *name, int coun
                     long long (*value)(int k, const void *ctx), const void *ctx, dt_error *err)
 {
     size_t width = strcmp(type, "UInt8") == 0 ? 1 : strcmp(type, "Int32") == 0 ? 4 : 8;
-    unsigned char *bytes = malloc(width * (size_t)(count ? count : 1));
+    unsigned char *bytes = malloc(width * (count > 0 ? (size_t)count : 1));
     if (!bytes) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for the VTK array %s", v->path, name);
     for (int k = 0; k < count; k++) {
         long long x = value(k, ctx);
@@ -102,6 +103,7 @@ static int particle_arrays(dt_out_file *v, const dt_particles_view *p, const int
                "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n", n, n);
     int rc = integers(v, "Int32", "id", n, index_of, NULL, err);
     if (rc == 0) rc = doubles(v, "radius", n, 1, (const double *const[]){p->radius}, err);
+    if (rc == 0) rc = doubles(v, "mass", n, 1, (const double *const[]){p->mass}, err);
     if (rc == 0) rc = doubles(v, "velocity", n, 3, (const double *const[]){p->vx, p->vy, p->vz}, err);
     if (rc == 0) rc = doubles(v, "speed", n, 1, (const double *const[]){speed}, err);
     if (rc == 0) rc = doubles(v, "angular_velocity", n, 3, (const double *const[]){p->wx, p->wy, p->wz}, err);
@@ -251,6 +253,105 @@ int dt_vtk_write_walls(const dt_world *world, const char *vtp_path, dt_error *er
     }
     if (rc == 0) rc = integers(&out, "Int64", "offsets", m, quad_end, NULL, err);
     if (rc == 0) fputs("      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", out.f);
+    free(buffer);
+    return end_file(&out, rc, err);
+}
+
+/* ---- the contact network -------------------------------------------------- */
+
+/* The line cells' point indices: a pair (i, j) joins the centres i and j; a
+** wall contact joins centre i to its contact point, the points after the n
+** centres in wall-contact order. */
+typedef struct line_ends {
+    const dt_contact_forces *contacts;
+    int particles;
+} line_ends;
+
+static long long line_end(int k, const void *ctx)
+{
+    const line_ends *ends = ctx;
+    int c = k / 2;
+    const dt_contact_force *f = &ends->contacts->contact[c];
+    if (k % 2 == 0) return f->i;
+    return f->wall ? ends->particles + (c - ends->contacts->pair_count) : f->j;
+}
+
+static long long line_offset(int k, const void *ctx) { (void)ctx; return 2 * (long long)k + 2; }
+static long long contact_particle(int k, const void *ctx) { return ((const dt_contact_forces *)ctx)->contact[k].i; }
+static long long contact_partner(int k, const void *ctx)
+{
+    const dt_contact_force *f = &((const dt_contact_forces *)ctx)->contact[k];
+    return f->wall ? -1 : f->j;
+}
+static long long contact_wall(int k, const void *ctx)
+{
+    const dt_contact_force *f = &((const dt_contact_forces *)ctx)->contact[k];
+    return f->wall ? f->j : -1;
+}
+
+int dt_vtk_write_contacts(const dt_world *world, const dt_contact_forces *contacts, const char *vtp_path,
+                          dt_error *err)
+{
+    const dt_particles_view view = dt_world_particles(world), *p = &view;
+    const int n = p->count, m = contacts->count, walls = m - contacts->pair_count;
+    const size_t points = (size_t)(n + walls), cells = (size_t)(m ? m : 1);
+    /* the points (3 columns), then per contact: force (3), normal (3),
+    ** normal force, elastic normal force, tangential force, overlap */
+    double *buffer = malloc(sizeof(double) * (3 * (points ? points : 1) + 10 * cells));
+    if (!buffer) return dt_fail(err, DT_ERR_INTERNAL, "%s: out of memory for %d contacts", vtp_path, m);
+    double *xyz[3] = {buffer, buffer + points, buffer + 2 * points};
+    double *column = buffer + 3 * points;
+    double *force[3] = {column, column + cells, column + 2 * cells};
+    double *normal[3] = {column + 3 * cells, column + 4 * cells, column + 5 * cells};
+    double *fn = column + 6 * cells, *fn_elastic = column + 7 * cells, *ft = column + 8 * cells;
+    double *overlap = column + 9 * cells;
+    const double *centre[3] = {p->px, p->py, p->pz};
+    for (int c = 0; c < 3; c++) memcpy(xyz[c], centre[c], sizeof(double) * (size_t)n);
+    for (int k = 0; k < m; k++) {
+        const dt_contact_force *f = &contacts->contact[k];
+        double t2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+            force[c][k] = f->force[c];
+            normal[c][k] = f->normal[c];
+            /* the tangential part: the force less its normal part -fn n */
+            double t = f->force[c] + f->fn_total * f->normal[c];
+            t2 += t * t;
+        }
+        fn[k] = f->fn_total, fn_elastic[k] = f->fn_elastic, ft[k] = sqrt(t2), overlap[k] = f->overlap;
+        if (f->wall) {
+            /* the contact point: the wall's nearest point, radius - overlap along the normal */
+            double reach = p->radius[f->i] - f->overlap;
+            for (int c = 0; c < 3; c++)
+                xyz[c][n + k - contacts->pair_count] = centre[c][f->i] + reach * f->normal[c];
+        }
+    }
+    dt_out_file out;
+    if (begin_file(&out, vtp_path, "PolyData", world, err)) {
+        free(buffer);
+        return -1;
+    }
+    const line_ends ends = {contacts, n};
+    fprintf(out.f, "    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" NumberOfLines=\"%d\" NumberOfStrips=\"0\" "
+                   "NumberOfPolys=\"0\">\n      <CellData Scalars=\"normal_force\" Vectors=\"force\">\n", points, m);
+    int rc = integers(&out, "Int32", "particle", m, contact_particle, contacts, err);
+    if (rc == 0) rc = integers(&out, "Int32", "partner", m, contact_partner, contacts, err);
+    if (rc == 0) rc = integers(&out, "Int32", "wall", m, contact_wall, contacts, err);
+    if (rc == 0) rc = doubles(&out, "normal_force", m, 1, (const double *const[]){fn}, err);
+    if (rc == 0) rc = doubles(&out, "elastic_normal_force", m, 1, (const double *const[]){fn_elastic}, err);
+    if (rc == 0) rc = doubles(&out, "tangential_force", m, 1, (const double *const[]){ft}, err);
+    if (rc == 0) rc = doubles(&out, "force", m, 3, (const double *const *)force, err);
+    if (rc == 0) rc = doubles(&out, "normal", m, 3, (const double *const *)normal, err);
+    if (rc == 0) rc = doubles(&out, "overlap", m, 1, (const double *const[]){overlap}, err);
+    if (rc == 0) {
+        fputs("      </CellData>\n      <Points>\n", out.f);
+        rc = doubles(&out, "position", (int)points, 3, (const double *const *)xyz, err);
+    }
+    if (rc == 0) {
+        fputs("      </Points>\n      <Lines>\n", out.f);
+        rc = integers(&out, "Int64", "connectivity", 2 * m, line_end, &ends, err);
+    }
+    if (rc == 0) rc = integers(&out, "Int64", "offsets", m, line_offset, NULL, err);
+    if (rc == 0) fputs("      </Lines>\n    </Piece>\n  </PolyData>\n</VTKFile>\n", out.f);
     free(buffer);
     return end_file(&out, rc, err);
 }

@@ -188,12 +188,15 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
     return rc;
 }
 
-dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
-                            dt_scene *loaded, dt_error *err)
+/* The world at `step` (see trace.h); contacts: the last step taken with
+** them kept, from the state before it (step 0: the initial evaluation's). */
+static dt_world *world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene, dt_scene *loaded,
+                          dt_contact_forces *contacts, dt_error *err)
 {
     dt_rebuilt r;
     dt_scene_init(loaded);
-    if (dt_rebuild(&trace->store, run, step, scene, 0, false, &r, err)) {
+    uint64_t before = contacts && step > 0 ? step - 1 : step;
+    if (dt_rebuild(&trace->store, run, before, scene, 0, false, &r, err)) {
         dt_rebuilt_free(&r);
         return NULL;
     }
@@ -205,12 +208,16 @@ dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const d
         dt_rebuilt_free(&r);
         return NULL;
     }
-    while (r.world->step < step)
-        if (dt_world_step(r.world, err)) {
-            dt_error_prefix(err, "%s: run %lld: ", trace->store.path, (long long)r.info.id);
-            dt_rebuilt_free(&r);
-            return NULL;
-        }
+    int rc = 0;
+    while (rc == 0 && r.world->step < before) rc = dt_world_step(r.world, err);
+    if (rc == 0 && contacts)
+        rc = step > 0 ? dt_world_step_with_contacts(r.world, contacts, err)
+                      : dt_world_initial_contacts(r.world, contacts, err);
+    if (rc) {
+        dt_error_prefix(err, "%s: run %lld: ", trace->store.path, (long long)r.info.id);
+        dt_rebuilt_free(&r);
+        return NULL;
+    }
     dt_world *world = r.world;
     r.world = NULL;
     if (r.own_scene) {
@@ -222,6 +229,18 @@ dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const d
     }
     dt_rebuilt_free(&r);
     return world;
+}
+
+dt_world *dt_trace_world_at(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
+                            dt_scene *loaded, dt_error *err)
+{
+    return world_at(trace, run, step, scene, loaded, NULL, err);
+}
+
+dt_world *dt_trace_world_with_contacts(dt_trace *trace, int64_t run, uint64_t step, const dt_scene *scene,
+                                       dt_scene *loaded, dt_contact_forces *contacts, dt_error *err)
+{
+    return world_at(trace, run, step, scene, loaded, contacts, err);
 }
 
 int dt_trace_replay(const char *path, int64_t run, uint64_t from_step, dt_replay_report *out,

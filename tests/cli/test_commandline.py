@@ -87,8 +87,8 @@ def test_dash_is_standard_input_and_output(tmp):
     assert rc == 2 and err.strip() == ("demtrace run: --all-cases takes the scene from a file and writes each "
                                        "case's CSV to a file; expected no - with it"), err
     rc, _, err = run("export", "file.db", "--step", "4", "--vtk", "-", cwd=tmp, check=False)
-    assert rc == 2 and err.strip() == ("demtrace export: --vtk writes two files (the spheres and "
-                                       "FILE-walls.vtp); expected a file name, not -"), err
+    assert rc == 2 and err.strip() == ("demtrace export: --vtk writes several files (the spheres, "
+                                       "FILE-walls.vtp and FILE-contacts.vtp); expected a file name, not -"), err
     assert sorted(os.listdir(tmp)) == ["card.json", "file.csv", "file.db", "state.csv", "stdin.db"]
 
 

@@ -104,7 +104,7 @@ def test_man_pages_and_completion(tmp):
         assert "SYNOPSIS" in text and "DESCRIPTION" in text, (page, text[:400])
     text = subprocess.run(["man", "-l", os.path.join(paths["mandir"], "man1", "demtrace-export.1")],
                           capture_output=True, text=True, env=dict(os.environ, MANWIDTH="100")).stdout
-    assert "demtrace export TRACE.db --vtk-series DIR [--every K] [--run N]" in text, text
+    assert "demtrace export TRACE.db --vtk-series DIR [--every K] [--no-contacts] [--run N]" in text, text
 
     script = os.path.join(paths["datadir"], "bash-completion", "completions", "demtrace.bash")
 
@@ -118,6 +118,7 @@ def test_man_pages_and_completion(tmp):
     assert complete("demtrace", "") == names + ["--help", "--version"]
     assert complete("demtrace", "ex") == ["export"]
     assert complete("demtrace", "export", "--vtk") == ["--vtk", "--vtk-series"]
+    assert complete("demtrace", "export", "--no") == ["--no-contacts"]
     assert "--snapshot-every" in complete("demtrace", "run", "--")
 
 
