@@ -32,7 +32,7 @@ def read_columns(path, required):
                     except (TypeError, ValueError):
                         raise CsvError(f"{path}:{line}: column {c}: expected a number, got {row[c]!r}")
     except OSError as e:
-        raise CsvError(f"{path}: cannot read it: {e.strerror}")
+        raise CsvError(f"{path}: cannot read it: {e.strerror}; expected a CSV with the columns {','.join(required)}")
     except (UnicodeDecodeError, csv.Error):
         raise CsvError(f"{path}: not a CSV (not text); expected a CSV with the columns {','.join(required)}")
     if not columns[required[0]]:

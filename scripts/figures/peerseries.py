@@ -7,10 +7,14 @@ The dump holds positions, velocities, forces and angular velocities only;
 the contact's quantities come from them as scripts/peer/peerlib.py's
 comparison takes them: the watched contact is particle 0 with particle 1
 (two particles: scenes A, B) or with the plane z = 0 (one particle: scene
-C), its overlap from the positions, its normal force -f0.n (scenes A and B
-have no gravity, so particle 0's force is the contact's), the tangential
-force the remainder. Times are step x the trace run's time step: the
-peer's deck is the same scene's (`demtrace deck`), which carries it."""
+C), its overlap from the positions, its normal force -f0.n, the tangential
+force the remainder. Scenes A and B have no gravity, so particle 0's force
+is the contact's; in scene C the dump's force holds the sphere's weight
+too (LIGGGHTS' fix gravity adds m g to it), which is taken out first: m
+from the run's scene (density, radius), g at the dump's step from its
+gravity schedule, as the deck gives it to LIGGGHTS. Times are step x the
+trace run's time step: the peer's deck is the same scene's (`demtrace
+deck`), which carries it."""
 import math
 
 from .csvfile import CsvError, read_columns
@@ -19,15 +23,44 @@ OVERLAP, NORMAL, TANGENTIAL = "contact.overlap_ratio", "contact.normal_force", "
 OMEGA = "particle[0].omega_deg"
 
 
-def probes(columns, pair):
+def weight(scene, time_step):
+    """step -> particle 0's weight m g (N, 3 components) at that step's force
+    evaluation, from a run's scene text: its first particle's material and
+    radius, the gravity vector or schedule ({"from": s, "g": [...]}, each
+    segment from its time on). None when the scene gives no such particle
+    (a generated bed) or no gravity."""
+    try:
+        particle = scene["particles"][0]
+        density = scene["materials"][particle["material"]]["density"]
+        mass = density * 4.0 / 3.0 * math.pi * particle["radius"] ** 3
+        gravity = scene.get("gravity")
+    except (KeyError, IndexError, TypeError):
+        return None
+    if not gravity:
+        return None
+    schedule = gravity if isinstance(gravity[0], dict) else [{"from": 0.0, "g": gravity}]
+
+    def at(step):
+        g, t = [0.0, 0.0, 0.0], step * time_step
+        for segment in schedule:
+            if t >= segment["from"]:
+                g = segment["g"]
+        return [mass * c for c in g]
+    return at
+
+
+def probes(columns, pair, weight=None):
     """{probe name: values} of a dump series: the contact's overlap ratio,
     normal and tangential force, every particle's vx, vy, vz and particle
     0's |omega| in deg/s. pair: the contact is particle 0 with particle 1,
-    else with the plane z = 0."""
+    else with the plane z = 0. weight: step -> m g of particle 0, taken out
+    of its force (the dump's force includes it), or None."""
     out = {OVERLAP: [], NORMAL: [], TANGENTIAL: [], OMEGA: []}
     for k in range(len(columns["step"])):
         p0 = [columns[f"particle[0].{c}"][k] for c in "xyz"]
         f0 = [columns[f"particle[0].f{c}"][k] for c in "xyz"]
+        if weight:
+            f0 = [f - w for f, w in zip(f0, weight(columns["step"][k]))]
         r0 = columns["particle[0].radius"][k]
         if pair:
             p1 = [columns[f"particle[1].{c}"][k] for c in "xyz"]
@@ -53,15 +86,19 @@ def probes(columns, pair):
 class PeerSeries:
     """label: the name it is shown by ("LIGGGHTS"); times (s); series: {probe name: values}."""
 
-    def __init__(self, label, path, time_step, pair):
+    def __init__(self, label, path, time_step, pair, weight=None):
         needed = ["step", "particle[0].radius"] + [f"particle[0].{c}" for c in
                                                     ("x", "y", "z", "fx", "fy", "fz", "omegax", "omegay", "omegaz")]
         if pair:
             needed += ["particle[1].radius", "particle[1].x", "particle[1].y", "particle[1].z"]
-        columns = read_columns(path, needed)
-        self.label, self.path = label, path
+        try:
+            columns = read_columns(path, needed)
+        except CsvError as err:
+            raise CsvError(f"{err} (--peer {label}: the series demtrace import --csv writes from the peer's "
+                           "dump)") from None
+        self.label, self.path, self.time_step = label, path, time_step
         self.times = [step * time_step for step in columns["step"]]
-        self.series = probes(columns, pair)
+        self.series = probes(columns, pair, weight)
 
     def names(self):
         return list(self.series)
@@ -79,9 +116,11 @@ def parse(spec):
 
 def load(specs, runs):
     """The peer series of `specs` ("LABEL=FILE") beside `runs`: the first
-    run's time step and particle count (2: a pair contact) apply."""
+    run's time step and particle count (2: a pair contact; 1: the plane,
+    with the sphere's weight from its scene) apply."""
     if not specs or not runs:  # no run: the figure says so itself
         return []
     first = runs[0]
-    return [PeerSeries(label, path, first.time_step, first.particle_count == 2)
-            for label, path in map(parse, specs)]
+    pair = first.particle_count == 2
+    mg = None if pair else weight(first.scene, first.time_step)
+    return [PeerSeries(label, path, first.time_step, pair, mg) for label, path in map(parse, specs)]

@@ -25,6 +25,7 @@ body { font-family: sans-serif; margin: 2em; max-width: 70em; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
+#identity th, #identity td { text-align: left; } #identity td:first-child { white-space: nowrap; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; border: 1px solid #ddd; }
 pre { background: #f6f6f6; padding: 1em; overflow-x: auto; font-size: 0.8em; }
 .note { color: #a33; } .wide { overflow-x: auto; }
@@ -126,7 +127,9 @@ def peer_table(peers):
         rows.append(f'<tr data-series="{e(name)}"><td>{e(name)}</td>{"".join(cells)}</tr>')
     sources = ", ".join(f"{e(p.label)}: <code>{e(p.path)}</code>" for p in peers)
     return (f"<h2>Peer series</h2><p>Imported with <code>demtrace import --csv</code> ({sources}); times are "
-            f"steps × the runs' time step.</p>"
+            f"steps × the runs' time step. From the dump's positions and forces: contact.normal_force is the "
+            f"total normal force (a dump has no elastic part), contact.tangential_spring the rest of the "
+            f"contact's force; a lone sphere's weight is taken out of its force first.</p>"
             f'<div class="wide"><table id="peers"><tr><th>series</th>{head}</tr>{"".join(rows)}</table></div>')
 
 
@@ -140,12 +143,15 @@ def figures(trace, runs, demtrace, peers=()):
     """(name, caption, draw) of every figure that applies to these runs."""
     out = []
     covered = set()
+    drawn = f"; dotted: {', '.join(p.label for p in peers)}" if peers else ""
     if any(collisions.applies(trace, r) for r in runs):
-        out.append(("collisions", "normal force, overlap and velocities of every case",
+        out.append(("collisions", "normal force, overlap and velocities of every case" + drawn,
                     lambda: collisions.draw(trace, runs, peers=peers)))
         covered |= {collisions.ELASTIC, collisions.TOTAL, collisions.OVERLAP}
     if any(rolling.applies(trace, r) for r in runs):
-        out.append(("rolling", "angular velocity and rolling torque against the rigid body",
+        out.append(("rolling", "angular velocity and rolling torque against the rigid body" +
+                    (f"; dotted on |ω|: {', '.join(p.label for p in peers)} (a dump has no rolling torque), "
+                     "and its difference from the run it is nearest to" if peers else ""),
                     lambda: rolling.draw(trace, runs, peers=peers)))
         covered |= {rolling.OMEGA, rolling.TORQUE}
     if any(drawdown.applies(trace, r) for r in runs):

@@ -2,12 +2,15 @@
 and its scene-A equality, the decks (they run in LIGGGHTS and LAMMPS when
 installed; scripts/setup.sh --all installs both), their refusals, and the dump
 importer with its messages. Each test takes seconds."""
+import base64
+import io
 import json
 import math
 import os
 import re
 import shutil
 import subprocess
+import sys
 
 from clitest import SOURCE, main, read_csv, report, rows, run, scene, skip
 
@@ -243,6 +246,102 @@ def test_report_draws_a_liggghts_series_beside_the_run(tmp):
     status, _, stderr = run("report", trace, "--output", page, "--peer", f"LIGGGHTS={trace}", check=False)
     assert status == 2 and stderr.startswith(f"demtrace report: {trace}: not a CSV (not text); expected a CSV "
                                              "with the columns step,particle[0].radius,"), stderr[:300]
+
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--disable-dev-shm-usage"]
+
+
+def screenshot(tmp, page, png, width=1200, height=3000):
+    """The page rendered by headless Chromium into `png`; the PNG's (width,
+    height) and the share of its pixels that are not white."""
+    if not os.access(CHROMIUM, os.X_OK):
+        skip(f"{CHROMIUM} is not installed (bash scripts/setup.sh --all installs chromium)")
+    from PIL import Image  # python3-pil: a dependency of python3-matplotlib, which the report needs
+    profile = os.path.join(tmp, "chromium-profile")
+    proc = subprocess.run([CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--screenshot={png}",
+                           f"--window-size={width},{height}", "file://" + os.path.abspath(page)],
+                          capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0 and os.path.exists(png), (proc.returncode, proc.stderr[-2000:])
+    with Image.open(png) as image:
+        grey = image.convert("L")
+        size = grey.size
+        histogram = grey.histogram()
+    return size, 1.0 - sum(histogram[250:]) / (size[0] * size[1])
+
+
+def test_scene_c_report_with_liggghts_in_chromium(tmp):
+    """The report of scene C (mu_r = 0.1, the liggghts convention) with the
+    LIGGGHTS run of the same scene beside it (docs/peers.md, "Scene C's
+    report"): the peer's series in the page's table agree with the run's
+    (|omega| at 0.8 s to 1e-6, measured 5e-8; the normal force at rest, the
+    weight taken out of the dump's force, to 1e-6), the rolling figure draws
+    both on the same axes, each figure is an inline PNG, and headless
+    Chromium renders the page (exit 0, a PNG that is not blank)."""
+    need_peer("liggghts")
+    if not os.access(CHROMIUM, os.X_OK):
+        skip(f"{CHROMIUM} is not installed (bash scripts/setup.sh --all installs chromium)")
+    folder = deck(tmp, "C-rolling-slope.json", "liggghts", "mu_r0.1")
+    run_peer("liggghts", folder)
+    series_csv = os.path.join(tmp, "c-liggghts.csv")
+    run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--csv", series_csv)
+    trace, page = os.path.join(tmp, "c.db"), os.path.join(tmp, "c.html")
+    run("run", scene("C-rolling-slope.json"), "--case", "mu_r0.1", "--set", "convention=liggghts",
+        "--trace", trace, "--quiet")
+    run("report", trace, "--output", page, "--peer", f"LIGGGHTS={series_csv}")
+    text = open(page).read()
+    peers = text.split('id="peers"', 1)[1].split("</table>", 1)[0]
+
+    def peer_values(name):
+        row = re.search(rf'<tr data-series="{re.escape(name)}">(.*?)</tr>', peers).group(1)
+        return [float(v) for v in re.findall(r'data-peer="LIGGGHTS" data-value="([^"]+)"', row)]  # peak, last
+
+    own = {name: [v for (v,) in rows(trace, "SELECT value FROM kpi_series WHERE name = ? ORDER BY step", name)]
+           for name in ("particle[0].omega_deg",)}
+    _, last_omega = peer_values("particle[0].omega_deg")
+    assert abs(last_omega - own["particle[0].omega_deg"][-1]) <= 1e-6 * last_omega, (last_omega, own)
+    # at rest on the plane before the tilt the contact carries the weight:
+    # the dump's force less m g is the contact's (undamped at rest)
+    series = read_csv(series_csv)
+    at = series["step"].index(29000)
+    fz = series["particle[0].fz"][at]
+    mass = 3900 * 4.0 / 3.0 * math.pi * 0.005 ** 3
+    assert abs(fz) < 1e-6 * mass * 9.66, fz  # LIGGGHTS' force includes the weight: it balances at rest
+    sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+    from figures import peerseries, rolling, tracedb  # noqa: E402 (needs the scripts folder on the path)
+    t = tracedb.Trace(trace)
+    try:
+        runs = t.runs()
+        (peer,) = peerseries.load([f"LIGGGHTS={series_csv}"], runs)
+        k = [round(x / 1e-5) for x in peer.times].index(29000)
+        at_rest = peer.series[peerseries.NORMAL][k]
+        (ours,) = rows(trace, "SELECT value FROM kpi_series WHERE name = 'contact.normal_elastic_force' AND "
+                              "step = 29000")[0]
+        assert abs(at_rest - ours) <= 1e-6 * ours and abs(ours - mass * 9.66) < 1e-3 * ours, (at_rest, ours)
+        # the rolling figure: the run and the peer on the same axes, both in its legend
+        figure = rolling.draw(t, runs, peers=[peer])
+        omega_axes = figure.axes[0]
+        labels = [line.get_label() for line in omega_axes.get_lines()]
+        assert "LIGGGHTS" in labels and any(label.startswith("mu_r0.1") for label in labels), labels
+        legend = [x.get_text() for x in omega_axes.get_legend().get_texts()]
+        assert "LIGGGHTS" in legend, legend
+    finally:
+        t.close()
+    # every figure inline, a PNG that decodes
+    images = re.findall(r'<img id="(fig-[a-z]+)" alt="[^"]*" src="data:image/png;base64,([^"]+)"', text)
+    assert [name for name, _ in images] == ["fig-rolling", "fig-series"], [name for name, _ in images]
+    from PIL import Image
+    for name, data in images:
+        with Image.open(io.BytesIO(base64.b64decode(data))) as image:
+            assert image.format == "PNG" and image.size[0] > 300 and image.size[1] > 200, (name, image.size)
+    assert "LIGGGHTS" in text.split('id="fig-rolling"', 1)[1].split("</figure>", 1)[0], "the caption names the peer"
+    png = os.path.join(tmp, "c.png")
+    size, inked = screenshot(tmp, page, png)
+    assert size == (1200, 3000) and inked > 0.02, (size, inked)
+    report(f"scene C with LIGGGHTS: |omega| at 0.8 s {last_omega!r} deg/s (the run's "
+           f"{own['particle[0].omega_deg'][-1]!r}); page rendered, {inked:.1%} of the screenshot inked")
 
 
 CLAMP = "interactions[0].clamp_normal_force=true"

@@ -162,6 +162,23 @@ def test_report_errors(tmp):
     rc, _, err = run("report", GOLDEN_D, "--output", tmp, check=False)
     assert rc == 2 and err.strip() == f"demtrace report: {tmp}: cannot write the report: it is a folder", err
     assert os.listdir(tmp) == [], os.listdir(tmp)
+    # a --peer series that is missing, or not what demtrace import --csv writes
+    series = os.path.join(tmp, "lig.csv")
+    needed = ("step,particle[0].radius,particle[0].x,particle[0].y,particle[0].z,particle[0].fx,particle[0].fy,"
+              "particle[0].fz,particle[0].omegax,particle[0].omegay,particle[0].omegaz")
+    rc, _, err = run("report", GOLDEN_D, "--output", os.path.join(tmp, "r.html"), "--peer", f"LIGGGHTS={series}",
+                     check=False)
+    assert rc == 2 and err.strip() == (f"demtrace report: {series}: cannot read it: No such file or directory; "
+                                       f"expected a CSV with the columns {needed} (--peer LIGGGHTS: the series "
+                                       "demtrace import --csv writes from the peer's dump)"), err
+    open(series, "w").write("step,x,y\n0,1,2\n")
+    rc, _, err = run("report", GOLDEN_D, "--output", os.path.join(tmp, "r.html"), "--peer", f"LIGGGHTS={series}",
+                     check=False)
+    assert rc == 2 and err.strip().startswith(f"demtrace report: {series}:1: missing columns particle[0].radius, "
+                                              "particle[0].x,"), err
+    assert err.strip().endswith(f"expected a header with {needed} (--peer LIGGGHTS: the series demtrace import "
+                                "--csv writes from the peer's dump)"), err
+    os.remove(series)
     rc, out, _ = run("report", "--help")
     assert rc == 0 and "examples:\n  demtrace report out/audit-reduced.db --output audit.html" in out
 
