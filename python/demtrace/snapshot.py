@@ -109,7 +109,7 @@ class Snapshot:
         self.stats = {k: header[k] for k in ("neighbour_builds", "normal_clamps", "coulomb_slides")}
 
     def contact_bytes(self):
-        """The contacts group's canonical bytes, as the steps' contacts_hash hashes them."""
+        """The contacts group's canonical bytes (the steps' contacts_hash hashes them by id blocks: src/trace/canonical.h)."""
         start = HEADER_SIZE + len(ARRAYS) * 8 * self.header["particles"]
         return self.raw[start:]
 

@@ -60,7 +60,8 @@ int dt_run_resume(const char *path, int64_t run, const dt_resume_options *o,
     }
     rebuilt r = {0};
     dt_trace_run_info info;
-    int rc = dt_store_read_run(&trace->store, run, &info, err);
+    int rc = dt_store_check_hash_version(&trace->store, err);
+    if (rc == 0) rc = dt_store_read_run(&trace->store, run, &info, err);
     if (rc == 0) {
         if (strcmp(info.status, "completed") == 0)
             rc = dt_fail(err, DT_ERR_INPUT, "%s: run %lld is completed (last step %llu); nothing to "

@@ -9,6 +9,13 @@
 ** there are none (the initial state, a restored snapshot, a step the
 ** kernels were not asked to keep), because the lists also hold
 ** non-touching pairs.
+**
+** Each particle group is hashed by id blocks (canonical.h): a block of an
+** array group is three slices of the arrays; a block of the contacts is,
+** in each sorted run of records (a worker's pairs, its walls; or a list),
+** the records whose i lies in the block, found by binary search. The
+** (group, block) items are split among the workers in contiguous shares
+** of about equal bytes; the digests do not depend on the split.
 */
 #include "trace/canonical.h"
 
@@ -72,12 +79,6 @@ static int append_sink(void *context, const unsigned char *bytes, size_t size)
     return dt_bytes_append(context, bytes, size);
 }
 
-static int hash_sink(void *context, const unsigned char *bytes, size_t size)
-{
-    XXH3_64bits_update(context, bytes, size);
-    return 0;
-}
-
 long dt_canonical_contacts(const dt_world *world, dt_bytes *out)
 {
     out->size = 0;
@@ -90,34 +91,189 @@ static bool records_current(const dt_world *world)
     return world->records && world->recorded_step == world->step;
 }
 
-static uint64_t hash_contacts(const dt_world *world, long *live)
+/* The particle groups hashed by id blocks (canonical.h), in dt_hash_group
+** order: the walls group sits between rotations and contacts and is not
+** blocked. */
+enum { ARRAY_GROUPS = 3, BLOCKED_GROUPS = 4 };
+
+static int block_count(int n)
 {
+    return (n + DT_HASH_BLOCK - 1) / DT_HASH_BLOCK;
+}
+
+/* One sorted run of canonical contact records: a worker's pair or wall
+** records, or (from the lists) a whole list. */
+typedef struct record_run {
+    const unsigned char *data;   /* records; NULL: gathered from `list` */
+    const dt_contact_list *list;
+    uint32_t tag;
+    int32_t *first;              /* [blocks + 1]: the first record (or list row) of each block */
+} record_run;
+
+/* What every worker reads and writes while hashing the blocks. */
+typedef struct block_task {
+    const dt_world *world;
+    int blocks;
+    size_t record;               /* bytes of a contact record */
+    int run_count;
+    record_run *runs;            /* [run_count], pairs before walls */
+    uint64_t *digest;            /* [BLOCKED_GROUPS * blocks], group-major */
+    long *live;                  /* [blocks]: live contacts of each block */
+    int item_count;              /* BLOCKED_GROUPS * blocks: (group, block) items */
+    int *item_first;             /* [workers + 1]: each worker's items, split by cost */
+} block_task;
+
+/* The index of the first record in `data` (`count` records) whose
+** particle i is >= i0. */
+static int32_t first_record_at(const unsigned char *data, int32_t count, size_t record, uint32_t i0)
+{
+    int32_t lo = 0, hi = count;
+    while (lo < hi) {
+        int32_t mid = lo + (hi - lo) / 2;
+        uint32_t i;
+        memcpy(&i, data + (size_t)mid * record, sizeof i);
+        if (i < i0) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+static void find_block_starts(block_task *task, record_run *run, int32_t count)
+{
+    for (int b = 0; b <= task->blocks; b++) {
+        int n = task->world->particles.count;
+        int i0 = b * DT_HASH_BLOCK < n ? b * DT_HASH_BLOCK : n;
+        if (run->data) run->first[b] = first_record_at(run->data, count, task->record, (uint32_t)i0);
+        else run->first[b] = run->list->count ? run->list->start[i0] : 0;
+    }
+}
+
+static uint64_t hash_array_block(const dt_particles *p, int group, int block)
+{
+    const double *const arrays[ARRAY_GROUPS][3] = {
+        {p->px, p->py, p->pz}, {p->vx, p->vy, p->vz}, {p->wx, p->wy, p->wz}};
+    int lo = block * DT_HASH_BLOCK, hi = lo + DT_HASH_BLOCK < p->count ? lo + DT_HASH_BLOCK : p->count;
     XXH3_state_t state;
     XXH3_64bits_reset(&state);
-    if (!records_current(world)) {
-        *live = stream_contacts(world, hash_sink, &state);
-        return XXH3_64bits_digest(&state);
-    }
-    int workers = dt_pool_size(world->pool);
-    size_t bytes = 0;
-    for (int w = 0; w < workers; w++) {
-        XXH3_64bits_update(&state, world->records[w].pairs.data, world->records[w].pairs.size);
-        bytes += world->records[w].pairs.size;
-    }
-    for (int w = 0; w < workers; w++) {
-        XXH3_64bits_update(&state, world->records[w].walls.data, world->records[w].walls.size);
-        bytes += world->records[w].walls.size;
-    }
-    *live = (long)(bytes / dt_contact_record_size(world));
+    for (int c = 0; c < 3; c++)
+        XXH3_64bits_update(&state, arrays[group][c] + lo, (size_t)(hi - lo) * sizeof(double));
     return XXH3_64bits_digest(&state);
 }
 
-static uint64_t hash_arrays(const double *const *arrays, int count, size_t n)
+/* A block's contacts: from each run in order, its records in the block. */
+static uint64_t hash_contact_block(const block_task *task, int block, long *live)
 {
+    enum { BATCH = 16384 };
+    const dt_world *world = task->world;
     XXH3_state_t state;
     XXH3_64bits_reset(&state);
-    for (int a = 0; a < count; a++) XXH3_64bits_update(&state, arrays[a], n * sizeof(double));
+    long count = 0;
+    for (int r = 0; r < task->run_count; r++) {
+        const record_run *run = &task->runs[r];
+        int32_t a = run->first[block], z = run->first[block + 1];
+        if (run->data) {
+            XXH3_64bits_update(&state, run->data + (size_t)a * task->record, (size_t)(z - a) * task->record);
+            count += z - a;
+            continue;
+        }
+        unsigned char batch[BATCH];
+        size_t used = 0;
+        for (int32_t k = a; k < z; k++) {
+            if (!run->list->touching[k]) continue;
+            if (used + task->record > BATCH) {
+                XXH3_64bits_update(&state, batch, used);
+                used = 0;
+            }
+            dt_contact_record_put(run->list, k, run->tag, world->has_rolling, world->has_eepa, batch + used);
+            used += task->record;
+            count++;
+        }
+        XXH3_64bits_update(&state, batch, used);
+    }
+    *live = count;
     return XXH3_64bits_digest(&state);
+}
+
+/* Item k is group k / blocks, block k % blocks. */
+static void hash_blocks(void *context, int worker, int workers)
+{
+    (void)workers;
+    block_task *task = context;
+    for (int k = task->item_first[worker]; k < task->item_first[worker + 1]; k++) {
+        int group = k / task->blocks, block = k % task->blocks;
+        task->digest[k] = group < ARRAY_GROUPS
+                              ? hash_array_block(&task->world->particles, group, block)
+                              : hash_contact_block(task, block, &task->live[block]);
+    }
+}
+
+/* The bytes item k hashes. */
+static double item_cost(const block_task *task, int k)
+{
+    int n = task->world->particles.count, block = k % task->blocks, lo = block * DT_HASH_BLOCK;
+    int hi = lo + DT_HASH_BLOCK < n ? lo + DT_HASH_BLOCK : n;
+    if (k / task->blocks < ARRAY_GROUPS) return 3.0 * sizeof(double) * (hi - lo);
+    double bytes = 0.0;
+    for (int r = 0; r < task->run_count; r++)
+        bytes += (double)task->record * (task->runs[r].first[block + 1] - task->runs[r].first[block]);
+    return bytes;
+}
+
+/* Contiguous shares of the items of about equal bytes: item k goes to the
+** worker whose share of the total holds the item's middle. Any split gives
+** the same digests; this one keeps the workers equally busy. */
+static void split_items(block_task *task, int workers)
+{
+    double total = 0.0;
+    for (int k = 0; k < task->item_count; k++) total += item_cost(task, k);
+    task->item_first[0] = 0;
+    double done = 0.0;
+    int w = 1;
+    for (int k = 0; k < task->item_count && w < workers; k++) {
+        double c = item_cost(task, k);
+        while (w < workers && done + 0.5 * c >= total * w / workers) task->item_first[w++] = k;
+        done += c;
+    }
+    while (w <= workers) task->item_first[w++] = task->item_count;
+}
+
+/* The contacts' sorted runs: every worker's pair records then every
+** worker's wall records when the kernels kept them for this state, else
+** the two lists. */
+static int set_up_runs(block_task *task)
+{
+    const dt_world *world = task->world;
+    int workers = dt_pool_size(world->pool);
+    bool from_records = records_current(world);
+    task->run_count = from_records ? 2 * workers : 2;
+    task->runs = calloc((size_t)task->run_count, sizeof *task->runs);
+    if (!task->runs) return -1;
+    for (int r = 0; r < task->run_count; r++) {
+        record_run *run = &task->runs[r];
+        run->first = malloc(sizeof(int32_t) * (size_t)(task->blocks + 1));
+        if (!run->first) return -1;
+        int32_t count;
+        if (!from_records) {
+            run->list = r == 0 ? &world->pp : &world->pw;
+            run->tag = r == 0 ? 0 : DT_CONTACT_WALL_FLAG;
+            count = run->list->count;
+        } else {
+            const dt_bytes *bytes = r < workers ? &world->records[r].pairs : &world->records[r - workers].walls;
+            run->data = bytes->data ? bytes->data : (const unsigned char *)"";
+            count = (int32_t)(bytes->size / task->record);
+        }
+        find_block_starts(task, run, count);
+    }
+    return 0;
+}
+
+static void free_task(block_task *task)
+{
+    for (int r = 0; task->runs && r < task->run_count; r++) free(task->runs[r].first);
+    free(task->runs);
+    free(task->digest);
+    free(task->live);
+    free(task->item_first);
 }
 
 static uint64_t hash_walls(const dt_world *world)
@@ -131,57 +287,43 @@ static uint64_t hash_walls(const dt_world *world)
     return XXH3_64bits_digest(&walls);
 }
 
-typedef struct group_task {
-    const dt_world *world;
-    uint64_t group[DT_HASH_GROUPS];
-    long live;
-} group_task;
-
-static uint64_t hash_group(const dt_world *world, dt_hash_group g, long *live)
+/* The group slot of blocked group g (0..3): walls sit at DT_HASH_WALLS. */
+static int group_slot(int g)
 {
-    const dt_particles *p = &world->particles;
-    size_t n = (size_t)p->count;
-    const double *positions[3] = {p->px, p->py, p->pz};
-    const double *velocities[3] = {p->vx, p->vy, p->vz};
-    const double *rotations[3] = {p->wx, p->wy, p->wz};
-    switch (g) {
-    case DT_HASH_POSITIONS: return hash_arrays(positions, 3, n);
-    case DT_HASH_VELOCITIES: return hash_arrays(velocities, 3, n);
-    case DT_HASH_ROTATIONS: return hash_arrays(rotations, 3, n);
-    case DT_HASH_WALLS: return hash_walls(world);
-    case DT_HASH_CONTACTS: return hash_contacts(world, live);
-    default: return 0;
-    }
-}
-
-/* The contacts, the largest group, on worker 0; the others spread over
-** the remaining workers (all on worker 0 when it is alone). */
-static int group_worker(dt_hash_group g, int workers)
-{
-    if (workers == 1 || g == DT_HASH_CONTACTS) return 0;
-    return 1 + (int)g % (workers - 1);
-}
-
-static void hash_groups(void *context, int worker, int workers)
-{
-    group_task *task = context;
-    for (int g = 0; g < DT_HASH_GROUPS; g++)
-        if (group_worker((dt_hash_group)g, workers) == worker)
-            task->group[g] = hash_group(task->world, (dt_hash_group)g, &task->live);
+    static const int slots[BLOCKED_GROUPS] = {DT_HASH_POSITIONS, DT_HASH_VELOCITIES, DT_HASH_ROTATIONS,
+                                              DT_HASH_CONTACTS};
+    return slots[g];
 }
 
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
 {
-    group_task task = {.world = world, .live = 0};
-    dt_pool_run(world->pool, hash_groups, &task);
-    if (task.live < 0) return -1;
+    int workers = dt_pool_size(world->pool);
+    block_task task = {.world = world, .blocks = block_count(world->particles.count),
+                       .record = dt_contact_record_size(world)};
+    task.item_count = BLOCKED_GROUPS * task.blocks;
+    task.digest = malloc(sizeof(uint64_t) * (size_t)(task.item_count + 1));
+    task.live = calloc((size_t)task.blocks + 1, sizeof(long));
+    task.item_first = malloc(sizeof(int) * (size_t)(workers + 1));
+    if (!task.digest || !task.live || !task.item_first || set_up_runs(&task)) {
+        free_task(&task);
+        return -1;
+    }
+    split_items(&task, workers);
+    if (task.item_count) dt_pool_run(world->pool, hash_blocks, &task);
+
+    long live = 0;
+    for (int b = 0; b < task.blocks; b++) live += task.live[b];
+    for (int g = 0; g < BLOCKED_GROUPS; g++)
+        out->group[group_slot(g)] = XXH3_64bits(task.digest + (size_t)g * (size_t)task.blocks,
+                                                sizeof(uint64_t) * (size_t)task.blocks);
+    out->group[DT_HASH_WALLS] = hash_walls(world);
+    free_task(&task);
     out->step = world->step;
-    memcpy(out->group, task.group, sizeof out->group);
 
     unsigned char header[32];
     uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)world->particles.count;
     uint64_t step = world->step;
-    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)task.live;
+    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)live;
     memcpy(header, "demtrace", 8);
     memcpy(header + 8, &version, 4);
     memcpy(header + 12, &count, 4);

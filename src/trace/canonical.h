@@ -13,12 +13,28 @@
 **               the scene has rolling resistance, then the EEPA history
 **               (delta_e, delta_p^m, delta_prev, F_min, k_a: doubles;
 **               branch: i32; 4 zero bytes) when it has EEPA.
-** Each group is hashed with XXH3-64. The step hash is XXH3-64 of a 32-byte
+** The particle groups (positions, velocities, rotations, contacts) are
+** hashed by id blocks, so that a group's hash can be computed in parts (by
+** several workers, or by ranks that each hold some blocks): block b holds
+** particles [b B, (b + 1) B) with B = DT_HASH_BLOCK, the last block the
+** rest (a state of n particles has ceil(n / B) blocks, none when n = 0).
+** A block's digest is XXH3-64 of the group's bytes restricted to the block:
+** for an array group the three slices (px[lo..hi), py[lo..hi), pz[lo..hi)),
+** for the contacts the records whose particle i lies in the block (its
+** particle pairs by (i, j), then its wall contacts by (i, wall)). The
+** group's hash is XXH3-64 of the sequence of its blocks' digests (u64
+** little-endian, block order). The walls group is XXH3-64 of its bytes.
+** The step hash is XXH3-64 of a 32-byte
 ** header (the ASCII tag "demtrace", format version u32, particle count u32,
 ** step u64, wall count u32, live contact count u32) followed by the five
 ** group hashes in the order above: a two-level hash, so that a divergence
 ** can be attributed to the group that diverged while each byte is hashed
 ** once.
+**
+** Version 1 hashed each group as one XXH3 stream over all of its bytes,
+** which only a process holding the whole state can compute; version 2
+** (the id blocks) hashes the same canonical bytes, so a state has the same
+** bytes, snapshots and dt_canonical_contacts() output under both.
 **
 ** Floating-point values are hashed as their IEEE-754 bits, so -0.0 and 0.0
 ** differ and every NaN payload is itself.
@@ -34,7 +50,12 @@
 #include "engine/contact_record.h"
 #include "engine/world_impl.h"
 
-#define DT_CANONICAL_VERSION 1u
+#define DT_CANONICAL_VERSION 2u
+
+/* Particles per id block of the hash (above). A power of two, fixed by the
+** format: changing it changes every hash. 1024 gives the 1,750-pellet
+** draw-down two blocks per group, so that two workers share each group. */
+#define DT_HASH_BLOCK 1024
 
 typedef struct dt_state_hash {
     uint64_t step;
@@ -52,9 +73,9 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 /* Hash the world's current state. The contacts group is hashed as the
 ** XXH3 stream of the same bytes dt_canonical_contacts() writes: from the
 ** records the force kernels kept for this step when there are any, from
-** the lists otherwise. With several workers the groups are hashed on
-** different workers (each group's value does not depend on which).
-** Returns 0. */
+** the lists otherwise. With several workers the blocks are hashed on
+** different workers (a block's digest does not depend on which). Returns
+** 0, or -1 when out of memory. */
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
 
 #endif

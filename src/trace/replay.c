@@ -137,7 +137,9 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
     rebuilt r;
     dt_step_hash *hashes = NULL;
     size_t count = 0;
-    int rc = dt_rebuild(&trace->store, run, o->from_step, o->scene, o->threads, false, &r, err);
+    memset(&r, 0, sizeof r);
+    int rc = dt_store_check_hash_version(&trace->store, err);
+    if (rc == 0) rc = dt_rebuild(&trace->store, run, o->from_step, o->scene, o->threads, false, &r, err);
     if (rc == 0) {
         out->run = r.info.id;
         out->snapshot_step = r.snapshot_step;

@@ -12,6 +12,7 @@
 **     at most its open transaction, never what was committed.
 */
 #include "trace/store.h"
+#include "trace/canonical.h"
 
 #include "demtrace/trace.h"
 #include "dt_build_config.h"
@@ -310,6 +311,24 @@ static int check_schema(dt_store *s, dt_error *err)
     return 0;
 }
 
+int dt_store_check_hash_version(dt_store *s, dt_error *err)
+{
+    int64_t has = 0, version = 1;
+    if (query_int(s, "SELECT count(*) FROM meta WHERE key = 'state_hash_version'", "reading the hash version",
+                  &has, err))
+        return -1;
+    if (has && query_int(s, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'state_hash_version'",
+                         "reading the hash version", &version, err))
+        return -1;
+    if (version != DT_CANONICAL_VERSION)
+        return dt_fail(err, DT_ERR_TRACE, "%s: its state hashes are version %lld%s, this demtrace computes "
+                       "version %u (docs/trace-schema.md, \"steps\"), so it cannot check them; its snapshots "
+                       "still restore (export, info); re-run the scene for a trace this build can check",
+                       s->path, (long long)version, has ? "" : " (a trace written before 2026-12-18)",
+                       DT_CANONICAL_VERSION);
+    return 0;
+}
+
 int dt_store_check_integrity(dt_store *s, bool full, dt_error *err)
 {
     const char *doing = "checking the trace's integrity";
@@ -434,8 +453,9 @@ int dt_store_create(dt_store *s, const char *path, bool overwrite, dt_error *err
     snprintf(s->path, sizeof s->path, "%s", path);  /* messages name the trace */
     char meta[512];
     snprintf(meta, sizeof meta,
-             "INSERT INTO meta VALUES ('schema_version', '%d'), ('created_by', 'demtrace %s');"
-             "PRAGMA user_version = %d;", DT_TRACE_SCHEMA_VERSION, DT_VERSION,
+             "INSERT INTO meta VALUES ('schema_version', '%d'), ('created_by', 'demtrace %s'),"
+             " ('state_hash_version', '%u');"
+             "PRAGMA user_version = %d;", DT_TRACE_SCHEMA_VERSION, DT_VERSION, DT_CANONICAL_VERSION,
              DT_TRACE_SCHEMA_VERSION);
     int rc = dt_store_begin(s, err);
     if (rc == 0) rc = dt_store_exec(s, schema_sql, "creating the schema", err);

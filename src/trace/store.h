@@ -38,6 +38,10 @@ int dt_store_open(dt_store *s, const char *path, bool writable, dt_error *err);
 /* The same, read-only, without SQLite's integrity check: for verify, which
 ** runs the full check itself and reports what it finds as a verdict. */
 int dt_store_open_unchecked(dt_store *s, const char *path, dt_error *err);
+/* The trace's state hashes are this build's version (meta
+** state_hash_version; a trace without it has version 1): else -1 with a
+** message saying so, for the commands that compare hashes. */
+int dt_store_check_hash_version(dt_store *s, dt_error *err);
 /* PRAGMA integrity_check (full) or quick_check: 0 "ok", else -1 with
 ** "FILE: checking the trace's integrity: the first finding". */
 int dt_store_check_integrity(dt_store *s, bool full, dt_error *err);

@@ -422,6 +422,8 @@ static int verify_run(dt_trace *trace, const char *path, int64_t id, const dt_ve
     dt_scene_init(&c.scene);
     v->id = id;
     int found = check_types(s, &runs_table, id, v, err);
+    if (found == 0 && dt_store_check_hash_version(s, err))
+        found = err->code == DT_ERR_INTERNAL ? -1 : fail(v, "%s", err->message);
     if (found == 0 && dt_store_read_run(s, id, &c.info, err)) {
         /* what the reader refuses in a row whose types are right */
         found = err->code == DT_ERR_INTERNAL ? -1 : fail(v, "%s", run_message(err->message, path, id));

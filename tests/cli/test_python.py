@@ -28,6 +28,28 @@ def bits(a):
     return np.ascontiguousarray(a, dtype="<f8").view("<u8")
 
 
+BLOCK = 1024  # DT_HASH_BLOCK: particles per id block of the hash (src/trace/canonical.h)
+
+
+def blocked_hash(xxh3, n, block_bytes):
+    """A group's hash, version 2: XXH3-64 of its id blocks' digests in order,
+    each digest XXH3-64 of block_bytes(lo, hi)."""
+    digests = [xxh3(block_bytes(lo, min(lo + BLOCK, n))) for lo in range(0, n, BLOCK)]
+    return xxh3(np.array(digests, dtype="<u8").tobytes())
+
+
+def array_hash(xxh3, array):
+    """px[lo..hi), py[lo..hi), pz[lo..hi) per block, from an (n, 3) array."""
+    return blocked_hash(xxh3, len(array), lambda lo, hi: np.ascontiguousarray(array[lo:hi].T).tobytes())
+
+
+def contacts_hash(xxh3, n, pairs, walls):
+    """Per block: its pair records by (i, j), then its wall records (j tagged)."""
+    def block(lo, hi):
+        return b"".join(r[(r["i"] >= lo) & (r["i"] < hi)].tobytes() for r in (pairs, walls))
+    return blocked_hash(xxh3, n, block)
+
+
 def test_every_golden_snapshot_equals_the_export(tmp):
     checked = 0
     for path in GOLDEN:
@@ -62,17 +84,20 @@ def test_every_golden_snapshot_hashes_to_its_step(tmp):
                     snap = trace.snapshot(info["id"], step)
                     assert snap.verified
                     row = hashes[step]
-                    # the canonical groups: px.. py.. pz.., vx.. , wx.. (src/trace/canonical.h)
+                    # the canonical groups by id blocks: px.. py.. pz.. of each block, ... (src/trace/canonical.h)
+                    n = len(snap.positions)
                     for column, array in (("positions_hash", snap.positions), ("velocities_hash", snap.velocities),
                                           ("rotations_hash", snap.omega)):
-                        assert xxh3(np.ascontiguousarray(array.T).tobytes()) == row[column], (path, step, column)
-                    assert xxh3(snap.contact_bytes()) == row["contacts_hash"], (path, step)
+                        assert array_hash(xxh3, array) == row[column], (path, step, column)
+                    walls = snap.wall_contacts.copy()
+                    walls["j"] |= snapshot_format.WALL_FLAG
+                    assert contacts_hash(xxh3, n, snap.pair_contacts, walls) == row["contacts_hash"], (path, step)
                     contacts += len(snap.pair_contacts) + len(snap.wall_contacts)
                     if info["scene_name"] == "D-drawdown-reduced" and step == 40000:
-                        # re-packed from the decoded records: the history survives the round trip
-                        records = np.concatenate([snap.pair_contacts, snap.wall_contacts])
-                        records["j"][len(snap.pair_contacts):] |= snapshot_format.WALL_FLAG
-                        assert xxh3(records.tobytes()) == row["contacts_hash"]
+                        # two blocks, each with contacts; the canonical bytes are the snapshot's as they were
+                        assert n > BLOCK and np.any(snap.pair_contacts["i"] >= BLOCK)
+                        records = np.concatenate([snap.pair_contacts, walls])
+                        assert records.tobytes() == bytes(snap.contact_bytes())
                         assert snap.rolling and not snap.eepa and np.any(records["rolling"] != 0)
     assert contacts > 10000, contacts
     clitest.report(f"positions, velocities, rotations and {contacts} contacts hash to their steps' rows")

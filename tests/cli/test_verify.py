@@ -197,6 +197,22 @@ def test_integrity_check_is_the_full_one(tmp):
     report(lines[0])
 
 
+def test_a_trace_of_another_hash_version_is_refused_not_misjudged(tmp):
+    # written before the state hash's version 2 (2026-12-18): its meta has no state_hash_version
+    old = os.path.join(tmp, "old.db")
+    shutil.copy(os.path.join(SOURCE, "tests", "fuzz", "corpus", "trace", "valid-A-hertz.db"), old)
+    db = sqlite3.connect(old)
+    assert db.execute("SELECT count(*) FROM meta WHERE key = 'state_hash_version'").fetchone()[0] == 0
+    db.close()
+    expected = "its state hashes are version 1 (a trace written before 2026-12-18), this demtrace computes version 2"
+    for command in (["replay", old], ["verify", old], ["resume", old]):
+        status, out, err = run(*command, check=False)
+        assert status in (1, 2) and expected in out + err, (command, status, out, err)
+    status, out, err = run("export", old, "--step", "0", "--output", os.path.join(tmp, "s.csv"), check=False)
+    assert status == 0, err
+    report("replay, verify and resume of a version-1 trace say so; export still reads its snapshots")
+
+
 def test_what_cannot_be_verified(tmp):
     code, lines, err = verify(os.path.join(GOLDEN, B), "--run", "2")
     assert code == 2 and lines == [] and err == f"{os.path.join(GOLDEN, B)}: no run 2; the trace holds 1 run " \
