@@ -26,6 +26,12 @@ deps = [
   dependency('threads'),
   cc.find_library('m', required : false),
 ]
+# MPI runs (src/parallel/): on where MPI is found, unless -Dmpi=disabled;
+# the serial build and every serial test stay without it.
+mpi_dep = dependency('mpi', language : 'c', required : get_option('mpi'))
+if mpi_dep.found()
+  deps += mpi_dep
+endif
 
 inc = include_directories('include', 'src')
 
@@ -48,6 +54,7 @@ subdir('src/integrators')
 subdir('src/engine')
 subdir('src/trace')
 subdir('src/run')
+subdir('src/parallel')
 subdir('src/compare')
 subdir('src/studies')
 subdir('src/peers')

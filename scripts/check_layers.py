@@ -22,7 +22,7 @@ import sys
 
 # Lowest first: a folder may use the folders before it in this list.
 LAYERS = ["common", "kpi", "models", "scene", "state", "integrators", "engine",
-          "trace", "run", "compare", "studies", "peers", "export", "cli"]
+          "trace", "run", "parallel", "compare", "studies", "peers", "export", "cli"]
 RANK = {name: k for k, name in enumerate(LAYERS)}
 
 # The folder that implements each public header.

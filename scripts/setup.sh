@@ -7,6 +7,7 @@
 set -euo pipefail
 core=(build-essential meson ninja-build pkg-config
       libsqlite3-dev libxxhash-dev libzstd-dev libjansson-dev zlib1g-dev
+      openmpi-bin libopenmpi-dev  # MPI runs (src/parallel/; meson option mpi) and their tests
       python3 python3-matplotlib
       python3-numpy python3-zstandard python3-xxhash  # python/demtrace: snapshots into arrays
       python3-vtk9  # tests/cli/test_vtk.py reads the VTK files with VTK's own readers

@@ -55,6 +55,11 @@ typedef struct dt_output {
 typedef struct dt_run_control {
     uint64_t stop_after_step;  /* 0: the scene's duration decides */
     bool quiet;                /* no progress line */
+    /* Steps the world one step instead of dt_world_step, when set: an MPI
+    ** run's rank 0 steps its own part of the bed and gathers the whole
+    ** state into `world` for the outputs (src/parallel/parallel.h). */
+    int (*step)(void *context, dt_world *world, dt_error *err);
+    void *step_context;
 } dt_run_control;
 
 /* Step the world until its scene's duration (or control->stop_after_step),
@@ -91,6 +96,8 @@ typedef struct dt_resume_options {
     const dt_scene *scene;     /* NULL: the run's recorded scene text */
     uint64_t stop_after_step;  /* 0: the scene's end (tests stop early) */
     bool quiet;                /* no progress line */
+    int (*step)(void *context, dt_world *world, dt_error *err);  /* as dt_run_control's */
+    void *step_context;
 } dt_resume_options;
 
 /* Continue a killed run (0: the trace's last run) from its last snapshot:

@@ -10,6 +10,7 @@
 #include "demtrace/trace.h"
 #include "demtrace/scene.h"
 #include "demtrace/world.h"
+#include "parallel/parallel.h"
 #include "run/progress.h"
 
 #include <stdio.h>
@@ -140,16 +141,28 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
         dt_perturb_wrap(&perturb, "demtrace run: --perturb", args->perturb, world, &out);
         dt_run_identity id = {.scene = &scene, .options = options, .command_line = command_line};
         dt_run_control control = {.stop_after_step = (uint64_t)args->steps, .quiet = args->quiet};
+        /* under mpirun the ranks step their parts and rank 0's world is
+        ** the whole state, gathered after every step (src/parallel/) */
+        dt_parallel_run *parallel = NULL;
+        if (dt_parallel_active()) {
+            parallel = dt_parallel_run_new(&out, (uint64_t)args->steps, args->quiet);
+            control.step = dt_parallel_step;
+            control.step_context = parallel;
+        }
         double started = dt_monotonic_seconds();
-        rc = dt_run_world(world, &id, &out, &control, err);
+        rc = parallel || !dt_parallel_active() ? dt_run_world(world, &id, &out, &control, err)
+                                               : dt_fail(err, DT_ERR_INTERNAL, "out of memory");
         double seconds = dt_monotonic_seconds() - started;
+        dt_parallel_run_end(parallel);
         double particle_steps = (double)dt_world_step_index(world) * dt_world_particle_count(world);
+        char ranks[32] = "";
+        if (dt_parallel_active()) snprintf(ranks, sizeof ranks, "%d MPI ranks x ", dt_parallel_size());
         if (rc == 0 && !args->quiet)
-            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %d thread%s%s; "
+            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %s%d thread%s%s; "
                    "%.3f s wall, %.4g particle-steps/s, %.3g min per simulated second\n",
                    scene.name, scene.case_name[0] ? " / " : "", scene.case_name,
                    (unsigned long long)dt_world_step_index(world), dt_world_time(world),
-                   dt_integrator_name(scene.integrator), dt_convention_name(scene.convention), args->threads,
+                   dt_integrator_name(scene.integrator), dt_convention_name(scene.convention), ranks, args->threads,
                    args->threads == 1 ? "" : "s", args->nondeterministic ? ", non-deterministic" : "",
                    seconds, particle_steps / seconds, seconds / 60.0 / dt_world_time(world));
     }
@@ -203,6 +216,11 @@ int dt_cmd_run(int argc, char **argv)
     dt_override_set overrides;
     if (dt_parse_overrides(&args.sets, &overrides, &err)) return dt_cli_report("run", &err);
 
+    if (args.perturb && dt_parallel_active()) {
+        fprintf(stderr, "demtrace run: --perturb: not under mpirun (it would flip a bit of the state gathered "
+                "on rank 0, which no rank steps); expected a serial run\n");
+        return 2;
+    }
     dt_perturbation perturbation;
     if (args.perturb && dt_perturbation_parse(args.perturb, "--perturb", &perturbation, &err))
         return dt_cli_report("run", &err);  /* before any trace is created */

@@ -5,7 +5,9 @@
 */
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "demtrace/run.h"
 #include "demtrace/trace.h"
+#include "parallel/parallel.h"
 
 #include <inttypes.h>
 #include <stdio.h>
@@ -107,8 +109,19 @@ int dt_cmd_resume(int argc, char **argv)
     int rc = parse("resume", dt_cmd_resume_usage, argc, argv, table, 2, &path, &err);
     if (rc) return rc > 0 ? 0 : dt_cli_report("resume", &err);
     dt_resume_options o = {.quiet = quiet};
+    /* under mpirun: the ranks step their parts from the snapshot, whatever
+    ** the number of ranks that wrote it (src/parallel/) */
+    dt_parallel_run *parallel = NULL;
+    if (dt_parallel_active()) {
+        if (!(parallel = dt_parallel_run_new(NULL, 0, quiet)))
+            return dt_cli_report("resume", &(dt_error){.code = DT_ERR_INTERNAL, .message = "demtrace resume: out of memory"});
+        o.step = dt_parallel_step;
+        o.step_context = parallel;
+    }
     uint64_t from;
-    if (dt_run_resume(path, run, &o, &from, &err)) return dt_cli_report("resume", &err);
+    rc = dt_run_resume(path, run, &o, &from, &err);
+    dt_parallel_run_end(parallel);
+    if (rc) return dt_cli_report("resume", &err);
     printf("%s: resumed from the snapshot at step %" PRIu64 " and completed\n", path, from);
     return 0;
 }

@@ -3,8 +3,10 @@
 */
 #include "cli/commands.h"
 #include "common/vector_clones.h"
+#include "parallel/parallel.h"
 #include "trace/identity.h"
 
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -54,6 +56,8 @@ static void version(void)
     dt_build_identity id;
     dt_build_identity_get(&id);
     printf("demtrace %s\nbuild: %s, %s, flags \"%s\"\n", id.version, id.compiler, id.build_type, id.flags);
+    /* whether the build has MPI: not part of the identity either, any rank count gives the same bits */
+    printf("mpi: %s\n", dt_parallel_built() ? "built in (mpirun -np N demtrace run|resume ...)" : "not built");
     /* not part of the identity: every clone gives the same bits */
     char clone[256];
     dt_vector_clone_describe(clone, sizeof clone);
@@ -88,8 +92,24 @@ int main(int argc, char **argv)
         version();
         return 0;
     }
+    /* run and resume under mpirun: rank 0 runs the command, the other ranks
+    ** follow it (src/parallel/parallel.h) */
+    bool parallel = strcmp(argv[1], "run") == 0 || strcmp(argv[1], "resume") == 0;
+    if (parallel && dt_parallel_init(&argc, &argv, &err)) {
+        fprintf(stderr, "%s\n", err.message);
+        return 2;
+    }
+    if (parallel && dt_parallel_rank() > 0) {
+        int rc = dt_parallel_follow();
+        dt_parallel_finish();
+        return rc;
+    }
     for (int k = 0; k < COMMAND_COUNT; k++)
-        if (strcmp(argv[1], commands[k].name) == 0) return commands[k].run(argc - 2, argv + 2);
+        if (strcmp(argv[1], commands[k].name) == 0) {
+            int rc = commands[k].run(argc - 2, argv + 2);
+            dt_parallel_finish();
+            return rc;
+        }
     fprintf(stderr, "demtrace: unknown command \"%s\"; expected one of:", argv[1]);
     for (int k = 0; k < COMMAND_COUNT; k++) fprintf(stderr, " %s", commands[k].name);
     fputs(" (demtrace --help lists them)\n", stderr);

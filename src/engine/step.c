@@ -5,6 +5,8 @@
 **   before  (parallel over particles)  integrator's first stage; in the
 **                                      non-deterministic mode the force
 **                                      accumulators restart at m g
+**   exchange (an MPI run only: ghosts refreshed, particles moved between
+**            ranks; src/parallel/)
 **   walls, gravity at the evaluation time; neighbour lists if needed
 **   forces  (parallel over rows)       every contact evaluated once, each
 **                                      particle's total in canonical order
@@ -55,7 +57,7 @@ static void phase_after(void *context, int worker, int workers)
     world->worker[worker].first_nonfinite = first_nonfinite(&world->particles, begin, end);
 }
 
-static bool lists_outdated(const dt_world *world)
+bool dt_world_lists_outdated(const dt_world *world)
 {
     double max2 = 0.0;
     for (int w = 0; w < dt_pool_size(world->pool); w++)
@@ -79,7 +81,7 @@ int dt_world_prepare_forces(dt_world *world, uint64_t eval_step, dt_error *err)
     double t = (double)eval_step * world->dt;
     dt_walls_update(world, t);
     dt_gravity_at(world, t, world->gravity);
-    if (world->needs_rebuild || lists_outdated(world)) {
+    if (world->needs_rebuild || dt_world_lists_outdated(world)) {
         if (dt_neighbour_rebuild(world, err))
             return dt_error_prefix(err, "step %llu (t = %.9g s): ", (unsigned long long)eval_step, t);
         for (int w = 0; w < dt_pool_size(world->pool); w++) world->worker[w].max_displacement2 = 0.0;
@@ -95,6 +97,10 @@ int dt_world_step(dt_world *world, dt_error *err)
     dt_gravity_at(world, t_eval, world->gravity);
     if (integrator->before_forces || world->options.nondeterministic)
         dt_pool_run(world->pool, phase_before, world);
+    if (world->exchange && world->exchange(world->exchange_context, world, eval_step, err)) {
+        world->step = eval_step;
+        return -1;
+    }
     if (dt_world_prepare_forces(world, eval_step, err)) {
         /* the state that failed is the one the drift made: the run reports
         ** the failure at its step, as it does for the non-finite check */

@@ -124,6 +124,13 @@ struct dt_world {
     uint64_t recorded_step;          /* the step the records describe, or DT_NO_RECORDS */
     dt_contact_records *records;     /* [pool size] */
     dt_world_stats stats;
+
+    /* A stage between the integrator's first stage and the force
+    ** evaluation, installed by an MPI run (src/parallel/) to refresh the
+    ** ghosts and move particles between ranks; NULL in a serial world.
+    ** eval_step: the step whose time the forces are evaluated at. */
+    int (*exchange)(void *context, dt_world *world, uint64_t eval_step, dt_error *err);
+    void *exchange_context;
 };
 
 /* Stage entry points (each in its own file). */
@@ -142,6 +149,9 @@ int dt_forces_evaluate(dt_world *world, bool keep_records);
 /* Forces restart at m g, torques at 0, for particles [begin, end). */
 void dt_gravity_only_range(dt_world *world, int begin, int end);
 void dt_walls_update(dt_world *world, double t);
+/* Whether the lists must be rebuilt before the next evaluation: a particle
+** or a wall moved far enough since the last build (step.c). */
+bool dt_world_lists_outdated(const dt_world *world);
 /* Gravity at time t (s) from the world's copy of the scene's schedule. */
 void dt_gravity_at(const dt_world *world, double t, double g[3]);
 

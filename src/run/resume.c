@@ -85,7 +85,8 @@ int dt_run_resume(const char *path, int64_t run, const dt_resume_options *o,
         dt_output out = dt_trace_output_make(writer);
         dt_run_identity id = {.scene = r.world->scene, .options = r.info.options,
                               .command_line = r.info.command_line};
-        dt_run_control control = {.stop_after_step = o->stop_after_step, .quiet = o->quiet};
+        dt_run_control control = {.stop_after_step = o->stop_after_step, .quiet = o->quiet,
+                                   .step = o->step, .step_context = o->step_context};
         rc = dt_run_world(r.world, &id, &out, &control, err);
     }
     dt_trace_output_close(writer);

@@ -103,7 +103,9 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
     uint64_t settled = world->scene->drawdown.present ? dt_drawdown_settled_step(world) : 0;
     while (rc == 0 && world->step < last) {
-        if (dt_world_step(world, err)) { rc = -1; break; }
+        int stepped = control && control->step ? control->step(control->step_context, world, err)
+                                               : dt_world_step(world, err);
+        if (stepped) { rc = -1; break; }
         if (dt_run_validity_after_step(&validity, world, out, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
         if (sample(out, &probes, world, err)) { rc = -1; break; }

@@ -38,8 +38,10 @@ def test_version_is_the_build_a_trace_records(tmp):
     lines = out.splitlines()
     assert lines[:2] == [f"demtrace {version}", f'build: {compiler}, {build_type}, flags "{flags}"'], out
     assert compiler and build_type and "-ffp-contract=off" in flags, out
-    # the vector clone in use is no part of the identity: every clone gives the same bits
-    assert len(lines) == 3 and lines[2].startswith("vector clone: "), out
+    # the vector clone in use is no part of the identity: every clone gives the same bits;
+    # nor is MPI: a rank count gives the same bits (docs/scaling.md)
+    assert len(lines) == 4 and lines[3].startswith("vector clone: "), out
+    assert lines[2] in ("mpi: built in (mpirun -np N demtrace run|resume ...)", "mpi: not built"), out
 
 
 def test_double_dash_ends_the_options(tmp):

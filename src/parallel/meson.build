@@ -1,0 +1,8 @@
+# MPI runs (src/parallel/parallel.h): the ranks' protocol, the domain
+# decomposition with ghosts and migration, the gather to rank 0; without MPI
+# (meson option mpi) a stand-in that says so when mpirun starts it.
+if mpi_dep.found()
+  demtrace_sources += files('session.c', 'domain.c')
+else
+  demtrace_sources += files('serial.c')
+endif
