@@ -18,6 +18,7 @@
 
 #include "compare/state_diff.h"
 #include "trace/identity.h"
+#include "trace/trace_internal.h"
 
 #include <inttypes.h>
 #include <stdlib.h>
@@ -88,6 +89,10 @@ int dt_bisect_open(const char *path_a, const char *path_b, const dt_bisect_optio
     *trace_b = NULL;
     if (!(*trace_a = dt_trace_open(path_a, err))) return -1;
     if (!(*trace_b = dt_trace_open(path_b, err))) return -1;
+    /* another version's hashes would all "differ", and a re-run interval
+    ** would be checked against them */
+    if (dt_store_check_hash_version(&(*trace_a)->store, err) || dt_store_check_hash_version(&(*trace_b)->store, err))
+        return -1;
     if (dt_rerun_open(a, *trace_a, o->run_a, o->scene_a, err)) return -1;
     if (dt_rerun_open(b, *trace_b, o->run_b, o->scene_b, err)) return -1;
     if (a->info.particle_count != b->info.particle_count)

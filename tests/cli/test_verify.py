@@ -205,12 +205,14 @@ def test_a_trace_of_another_hash_version_is_refused_not_misjudged(tmp):
     assert db.execute("SELECT count(*) FROM meta WHERE key = 'state_hash_version'").fetchone()[0] == 0
     db.close()
     expected = "its state hashes are version 1 (a trace written before 2026-12-18), this demtrace computes version 2"
-    for command in (["replay", old], ["verify", old], ["resume", old]):
+    golden = os.path.join(SOURCE, "golden", "A-normal-collision-hertz-e0.1.db")
+    for command in (["replay", old], ["verify", old], ["resume", old], ["diff", old, golden],
+                    ["bisect", golden, old]):
         status, out, err = run(*command, check=False)
         assert status in (1, 2) and expected in out + err, (command, status, out, err)
     status, out, err = run("export", old, "--step", "0", "--output", os.path.join(tmp, "s.csv"), check=False)
     assert status == 0, err
-    report("replay, verify and resume of a version-1 trace say so; export still reads its snapshots")
+    report("replay, verify, resume, diff and bisect of a version-1 trace say so; export still reads its snapshots")
 
 
 def test_what_cannot_be_verified(tmp):
