@@ -1,0 +1,163 @@
+"""The source's bulk experiment (its Tables 7-8) on demtrace: the draw-down at
+S = 1 for both materials, one run per convention variant, and the spread
+of non-deterministic two-thread runs from the same scene; then the page
+docs/results-bulk.md.
+
+  run MATERIAL VARIANT [--threads N]   one run into out/bulk/MATERIAL-VARIANT.db;
+                                       a run interrupted earlier is resumed, a
+                                       completed one only re-read
+  page                                 docs/results-bulk.md from the rows
+
+MATERIAL: pellets, ore. VARIANT:
+  edem        the scene as it is (its convention, edem)
+  pfc-scaled  pfc with beta typed as demtrace convert writes it (beta(e) sqrt(5/6)):
+              the source's recipe for the same forces
+  pfc         pfc with beta(e) typed as for edem: the user error the source warns about
+  liggghts    the liggghts convention
+  clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
+  nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
+
+Each finished run's final KPIs, wall time (summed over the sessions that
+ran it), command and build go into docs/data/bulk-experiment.json, so the
+page is remade from the repository without the traces (1.2 GB each with a
+snapshot every 1000 steps; these keep one every 20,000, about 60 MB).
+
+Run: /usr/bin/python3 scripts/bulk_experiment.py run pellets edem --threads 2"""
+import json
+import os
+import sqlite3
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace"))
+OUT = os.path.join(ROOT, "out", "bulk")
+DATA = os.path.join(ROOT, "docs", "data", "bulk-experiment.json")
+SNAPSHOT_EVERY = 20000
+KPIS = ["mass_lower_compartment.end", "voidage.before_opening", "kinetic_energy_density.before_opening",
+        "angle_of_repose.top.mean", "angle_of_repose.bottom.mean", "angle_of_repose.top.left",
+        "angle_of_repose.top.right", "angle_of_repose.bottom.left", "angle_of_repose.bottom.right"]
+
+
+def scene_path(material):
+    return os.path.join(ROOT, "scenes", f"D-drawdown-{material}.json")
+
+
+def demtrace(*args, capture=True):
+    proc = subprocess.run([DEMTRACE, *args], capture_output=capture, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"demtrace {' '.join(args)} failed ({proc.returncode}): {proc.stderr}")
+    return proc.stdout
+
+
+def pfc_scaled_sets(material):
+    """The --set overrides that make the scene pfc with the betas `demtrace
+    convert` writes for the same forces as edem."""
+    scene = json.load(open(scene_path(material)))
+    card = {k: scene[k] for k in ("convention", "materials", "interactions") if k in scene}
+    card_path = os.path.join(OUT, f"{material}-card.json")
+    json.dump(card, open(card_path, "w"))
+    converted = json.loads(demtrace("convert", card_path, "--from", scene.get("convention", "edem"), "--to", "pfc"))
+    sets = ["convention=pfc"]
+    for k, inter in enumerate(converted["interactions"]):
+        for key in ("beta_normal", "beta_tangential"):
+            sets.append(f"interactions[{k}].{key}={inter[key]!r}")
+    return sets
+
+
+def variant_args(material, variant):
+    """(run arguments beyond the scene, description)."""
+    if variant == "edem":
+        return [], "the scene (edem)"
+    if variant == "pfc-scaled":
+        sets = pfc_scaled_sets(material)
+        return [a for s in sets for a in ("--set", s)], "pfc, beta scaled by sqrt(5/6) (demtrace convert)"
+    if variant == "pfc":
+        return ["--set", "convention=pfc"], "pfc, beta(e) unscaled"
+    if variant == "liggghts":
+        return ["--set", "convention=liggghts"], "liggghts"
+    if variant == "clamp":
+        count = len(json.load(open(scene_path(material)))["interactions"])
+        return [a for k in range(count) for a in ("--set", f"interactions[{k}].clamp_normal_force=true")], \
+            "edem with clamp_normal_force"
+    if variant.startswith("nondet-") and variant[7:].isdigit():
+        return ["--nondeterministic"], f"non-deterministic, 2 threads, repetition {variant[7:]}"
+    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, liggghts, clamp or nondet-K")
+
+
+def trace_status(trace):
+    if not os.path.exists(trace):
+        return None
+    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
+        row = c.execute("SELECT status FROM runs ORDER BY id DESC LIMIT 1").fetchone()
+    return row[0] if row else None
+
+
+def read_row(trace):
+    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
+        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed = c.execute(
+            "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
+            "ended_utc, resumed FROM runs ORDER BY id DESC LIMIT 1").fetchone()
+        kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
+    return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
+            "started": started, "ended": ended, "resumed": resumed, "kpi": {k: kpi.get(k) for k in KPIS}}
+
+
+def load_data():
+    return json.load(open(DATA)) if os.path.exists(DATA) else {}
+
+
+def save_data(data):
+    os.makedirs(os.path.dirname(DATA), exist_ok=True)
+    with open(DATA + ".partial", "w") as f:
+        json.dump(data, f, indent=1, sort_keys=True)
+        f.write("\n")
+    os.replace(DATA + ".partial", DATA)
+
+
+def run(material, variant, threads):
+    os.makedirs(OUT, exist_ok=True)
+    trace = os.path.join(OUT, f"{material}-{variant}.db")
+    extra, description = variant_args(material, variant)
+    if variant.startswith("nondet-"):
+        threads = 2
+    status = trace_status(trace)
+    key = f"{material}/{variant}"
+    data = load_data()
+    seconds = data.get(key, {}).get("seconds", 0.0) if status not in (None, "completed") else 0.0
+    started = time.monotonic()
+    if status in ("running", "interrupted"):
+        print(f"{key}: resuming {trace}", flush=True)
+        demtrace("resume", trace, capture=False)
+    elif status != "completed":
+        print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
+        demtrace("run", scene_path(material), "--threads", str(threads), "--trace", trace, "--force",
+                 "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False)
+    else:
+        print(f"{key}: completed in {trace}; re-reading it", flush=True)
+        seconds = data.get(key, {}).get("seconds")
+    if status != "completed":
+        seconds += time.monotonic() - started
+    row = read_row(trace)
+    row.update(description=description, seconds=seconds)
+    data = load_data()
+    data[key] = row
+    save_data(data)
+    print(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
+
+
+def main(argv):
+    if len(argv) >= 3 and argv[0] == "run":
+        threads = int(argv[argv.index("--threads") + 1]) if "--threads" in argv else 2
+        run(argv[1], argv[2], threads)
+    elif argv[:1] == ["page"]:
+        import bulk_page  # noqa: E402  (scripts/bulk_page.py)
+        bulk_page.write(load_data(), os.path.join(ROOT, "docs", "results-bulk.md"))
+    else:
+        raise SystemExit(__doc__)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, os.path.dirname(__file__))
+    main(sys.argv[1:])

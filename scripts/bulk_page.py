@@ -1,0 +1,131 @@
+"""docs/results-bulk.md from docs/data/bulk-experiment.json (the rows that
+scripts/bulk_experiment.py records) and the calibration reports in
+docs/data/calibrate-*.txt. Standard library only.
+
+Run: /usr/bin/python3 scripts/bulk_experiment.py page"""
+import datetime
+import os
+import statistics
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+VARIANTS = ["edem", "pfc-scaled", "pfc", "liggghts", "clamp"]
+SPREAD = [f"nondet-{k}" for k in range(1, 11)]
+COLUMNS = [("mass_lower_compartment.end", "mass below", "kg", "{:.2f}"),
+           ("voidage.before_opening", "voidage", "", "{:.3f}"),
+           ("kinetic_energy_density.before_opening", "KE density", "J/m³", "{:.3g}"),
+           ("angle_of_repose.top.mean", "θ_top", "°", "{:.1f}"),
+           ("angle_of_repose.bottom.mean", "θ_bot", "°", "{:.1f}")]
+# The source's Tables 7 (ore) and 8 (pellets): its two codes' ranges.
+SOURCE = {"ore": {"total": 43.9, "mass_lower_compartment.end": (19.0, 19.5), "voidage.before_opening": (0.46, 0.46),
+                  "angle_of_repose.top.mean": (52, 52), "angle_of_repose.bottom.mean": (38, 42)},
+          "pellets": {"total": 36.1, "mass_lower_compartment.end": (27.0, 27.3),
+                      "voidage.before_opening": (0.42, 0.42), "angle_of_repose.top.mean": (25, 26),
+                      "angle_of_repose.bottom.mean": (26, 29)}}
+MATERIAL_NAMES = {"pellets": "iron ore pellets (Hertz–Mindlin, Table 8)", "ore": "cohesive iron ore (EEPA, Table 7)"}
+
+
+def cell(value, fmt):
+    return "–" if value is None else fmt.format(value)
+
+
+def source_cell(material, key):
+    lo_hi = SOURCE[material].get(key)
+    if not lo_hi:
+        return "–"
+    lo, hi = lo_hi
+    return f"{lo:g}" if lo == hi else f"{lo:g}–{hi:g}"
+
+
+def spread_of(rows, key):
+    values = [r["kpi"][key] for r in rows if r["kpi"].get(key) is not None]
+    if len(values) < 2:
+        return None
+    return statistics.mean(values), statistics.stdev(values), max(values) - min(values), len(values)
+
+
+def material_section(data, material, out):
+    rows = {v: data.get(f"{material}/{v}") for v in VARIANTS}
+    spread_rows = [data[f"{material}/{s}"] for s in SPREAD if f"{material}/{s}" in data]
+    out.append(f"## {MATERIAL_NAMES[material]}\n")
+    header = "| variant | " + " | ".join(f"{name} [{unit}]" if unit else name for _, name, unit, _ in COLUMNS)
+    out.append(header + " | wall time | command |")
+    out.append("|" + "---|" * (len(COLUMNS) + 3))
+    out.append(f"| the source (its two codes) | " + " | ".join(source_cell(material, k) for k, *_ in COLUMNS)
+               + " | | |")
+    for v in VARIANTS:
+        r = rows[v]
+        if not r:
+            out.append(f"| {v} | " + " | ".join("not run" for _ in COLUMNS) +
+                       f" | | `scripts/bulk_experiment.py run {material} {v}` |")
+            continue
+        wall = f"{r['seconds'] / 60:.1f} min" if r.get("seconds") else "–"
+        out.append(f"| {v}: {r['description']} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
+                   + f" | {wall} ({r['threads']} thr.) | `{r['command']}` |")
+    base = rows["edem"]
+    if base:
+        for v in VARIANTS[1:]:
+            r = rows[v]
+            if not r:
+                continue
+            diffs = []
+            for k, _, _, f in COLUMNS:
+                a, b = r["kpi"].get(k), base["kpi"].get(k)
+                diffs.append("–" if a is None or b is None else ("{:+" + f[2:]).format(a - b))
+            out.append(f"| {v} − edem | " + " | ".join(diffs) + " | | |")
+    spreads = {k: spread_of(spread_rows, k) for k, *_ in COLUMNS}
+    if any(spreads.values()):
+        n = max(s[3] for s in spreads.values() if s)
+        out.append(f"| scheduling: mean of {n} non-deterministic 2-thread runs | " +
+                   " | ".join(cell(s[0] if s else None, f) for (k, _, _, f), s in zip(COLUMNS, spreads.values()))
+                   + " | | |")
+        out.append("| scheduling: standard deviation | " +
+                   " | ".join(cell(s[1] if s else None, f) for (k, _, _, f), s in zip(COLUMNS, spreads.values()))
+                   + " | | |")
+        out.append("| scheduling: max − min | " +
+                   " | ".join(cell(s[2] if s else None, f) for (k, _, _, f), s in zip(COLUMNS, spreads.values()))
+                   + " | | |")
+    else:
+        out.append(f"| scheduling spread | " + " | ".join("not run" for _ in COLUMNS) +
+                   f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 1..10 |")
+    out.append("")
+    if base and any(spreads.values()):
+        out.append("Verdict per convention (a difference from edem beyond the scheduling runs' max − min is "
+                   "one thread scheduling alone does not move):\n")
+        for v in VARIANTS[1:]:
+            r = rows[v]
+            if not r:
+                continue
+            beyond = []
+            for k, name, unit, f in COLUMNS:
+                s = spreads.get(k)
+                a, b = r["kpi"].get(k), base["kpi"].get(k)
+                if s and a is not None and b is not None and abs(a - b) > s[2]:
+                    beyond.append(f"{name} ({('{:+' + f[2:]).format(a - b)} against a spread of "
+                                  f"{f.format(s[2])})")
+            out.append(f"- **{v}**: " + ("beyond the spread in " + ", ".join(beyond) if beyond
+                                          else "within the scheduling spread in every KPI"))
+        out.append("")
+
+
+def write(data, path):
+    out = ["# The bulk experiment: the source's Tables 7–8 on demtrace", "",
+           f"Made by `/usr/bin/python3 scripts/bulk_experiment.py page` on "
+           f"{datetime.datetime.utcnow():%Y-%m-%d %H:%M} UTC from `docs/data/bulk-experiment.json` (each row: "
+           "the final KPIs of one S = 1 run, recorded by `scripts/bulk_experiment.py run MATERIAL VARIANT` from "
+           "its trace) and the calibration reports `docs/data/calibrate-*.txt`.", ""]
+    notes = os.path.join(ROOT, "docs", "results-bulk-notes.md")
+    if os.path.exists(notes):
+        out.append(open(notes).read().rstrip() + "\n")
+    for material in ("pellets", "ore"):
+        material_section(data, material, out)
+    for name in ("pellets", "ore"):
+        report = os.path.join(ROOT, "docs", "data", f"calibrate-{name}.txt")
+        if os.path.exists(report):
+            out.append(f"## Calibration report: {name}\n")
+            out.append("```")
+            out.append(open(report).read().rstrip())
+            out.append("```\n")
+    with open(path + ".partial", "w") as f:
+        f.write("\n".join(out).rstrip() + "\n")
+    os.replace(path + ".partial", path)
+    print(f"wrote {path}")
