@@ -36,6 +36,16 @@ def source_cell(material, key):
     return f"{lo:g}" if lo == hi else f"{lo:g}–{hi:g}"
 
 
+def signed(value, fmt):
+    """A difference in a column's format with its sign: "{:.2f}" -> "+0.25"."""
+    return ("{:+" + fmt[2:]).format(value)
+
+
+def differences(rows, base):
+    """(variant, row) of every variant run beside the edem row."""
+    return [(v, rows[v]) for v in VARIANTS[1:] if rows[v]] if base else []
+
+
 def spread_of(rows, key):
     values = [r["kpi"][key] for r in rows if r["kpi"].get(key) is not None]
     if len(values) < 2:
@@ -62,16 +72,12 @@ def material_section(data, material, out):
         out.append(f"| {v}: {r['description']} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
                    + f" | {wall} ({r['threads']} thr.) | `{r['command']}` |")
     base = rows["edem"]
-    if base:
-        for v in VARIANTS[1:]:
-            r = rows[v]
-            if not r:
-                continue
-            diffs = []
-            for k, _, _, f in COLUMNS:
-                a, b = r["kpi"].get(k), base["kpi"].get(k)
-                diffs.append("–" if a is None or b is None else ("{:+" + f[2:]).format(a - b))
-            out.append(f"| {v} − edem | " + " | ".join(diffs) + " | | |")
+    for v, r in differences(rows, base):
+        diffs = []
+        for k, _, _, f in COLUMNS:
+            a, b = r["kpi"].get(k), base["kpi"].get(k)
+            diffs.append("–" if a is None or b is None else signed(a - b, f))
+        out.append(f"| {v} − edem | " + " | ".join(diffs) + " | | |")
     spreads = {k: spread_of(spread_rows, k) for k, *_ in COLUMNS}
     if any(spreads.values()):
         n = max(s[3] for s in spreads.values() if s)
@@ -91,16 +97,13 @@ def material_section(data, material, out):
     if base and any(spreads.values()):
         out.append("Verdict per convention (a difference from edem beyond the scheduling runs' max − min is "
                    "one thread scheduling alone does not move):\n")
-        for v in VARIANTS[1:]:
-            r = rows[v]
-            if not r:
-                continue
+        for v, r in differences(rows, base):
             beyond = []
             for k, name, unit, f in COLUMNS:
                 s = spreads.get(k)
                 a, b = r["kpi"].get(k), base["kpi"].get(k)
                 if s and a is not None and b is not None and abs(a - b) > s[2]:
-                    beyond.append(f"{name} ({('{:+' + f[2:]).format(a - b)} against a spread of "
+                    beyond.append(f"{name} ({signed(a - b, f)} against a spread of "
                                   f"{f.format(s[2])})")
             out.append(f"- **{v}**: " + ("beyond the spread in " + ", ".join(beyond) if beyond
                                           else "within the scheduling spread in every KPI"))
