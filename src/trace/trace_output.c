@@ -135,7 +135,9 @@ dt_trace_output *dt_trace_output_open_study(const char *path, const dt_trace_opt
 {
     dt_trace_output *t = locked_output(path, options, err);
     if (!t) return NULL;
-    if (dt_store_open(&t->store, path, true, err)) {
+    /* a run added to a trace of another hash version would make the trace
+    ** claim one version for hashes of two */
+    if (dt_store_open(&t->store, path, true, err) || dt_store_check_hash_version(&t->store, err)) {
         dt_trace_output_close(t);
         return NULL;
     }

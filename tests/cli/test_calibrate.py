@@ -146,6 +146,23 @@ def test_calibrate_killed_mid_run_resumes_it_bit_identically(tmp):
     assert differing == 0 and resumed_steps == 200001 and compared == 4 * 200001, (compared, differing)
 
 
+def test_calibrate_adds_no_run_to_a_trace_of_another_hash_version(tmp):
+    """A study trace written before the state hash's version 2: a run added
+    to it would leave the trace claiming one version for hashes of two."""
+    import shutil
+    write(tmp, "collision.json", COLLISION)
+    write(tmp, "study.json", STUDY)
+    old = os.path.join(os.path.dirname(__file__), "..", "fuzz", "corpus", "trace", "valid-A-hertz.db")
+    shutil.copy(old, os.path.join(tmp, "study.db"))
+    counts = "SELECT (SELECT count(*) FROM runs), (SELECT count(*) FROM steps), (SELECT count(*) FROM snapshots)"
+    before = rows(os.path.join(tmp, "study.db"), counts)
+    code, _, err = calibrate(tmp, "--quiet", check=False)
+    assert code == 2, (code, err)
+    assert err.startswith("study.db: its state hashes are version 1 (a trace written before 2026-12-18), this "
+                          "demtrace computes version 2"), err
+    assert rows(os.path.join(tmp, "study.db"), counts) == before, "the refused trace gained or lost rows"
+
+
 def test_calibrate_refuses_a_trace_made_by_another_study(tmp):
     write(tmp, "collision.json", COLLISION)
     write(tmp, "study.json", STUDY)
