@@ -216,20 +216,27 @@ def test_lammps_deck_runs_and_agrees(tmp):
     report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
 
 
+def liggghts_report(tmp, scene_file, case, name):
+    """A case run by LIGGGHTS from its deck and imported as a series, the same
+    case run by demtrace in the liggghts convention, and the report of the
+    run with the peer beside it: (trace, series CSV, page)."""
+    folder = deck(tmp, scene_file, "liggghts", case)
+    run_peer("liggghts", folder)
+    series_csv = os.path.join(tmp, f"{name}-liggghts.csv")
+    run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--csv", series_csv)
+    trace, page = os.path.join(tmp, f"{name}.db"), os.path.join(tmp, f"{name}.html")
+    run("run", scene(scene_file), "--case", case, "--set", "convention=liggghts", "--trace", trace, "--quiet")
+    run("report", trace, "--output", page, "--peer", f"LIGGGHTS={series_csv}")
+    return trace, series_csv, page
+
+
 def test_report_draws_a_liggghts_series_beside_the_run(tmp):
     """report --peer: scene A's LIGGGHTS dump, imported, in the report's
     peer table (its peak normal force that of the dump's forces, which the
     liggghts convention's run repeats to 1e-12) and in the collision figure;
     figures collisions --peer draws it too."""
     need_peer("liggghts")
-    folder = deck(tmp, "A-normal-collision.json", "liggghts", "hertz-e0.1")
-    run_peer("liggghts", folder)
-    series_csv = os.path.join(tmp, "liggghts.csv")
-    run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--csv", series_csv)
-    trace, page = os.path.join(tmp, "a.db"), os.path.join(tmp, "a.html")
-    run("run", scene("A-normal-collision.json"), "--case", "hertz-e0.1", "--set", "convention=liggghts",
-        "--trace", trace, "--quiet")
-    run("report", trace, "--output", page, "--peer", f"LIGGGHTS={series_csv}")
+    trace, series_csv, page = liggghts_report(tmp, "A-normal-collision.json", "hertz-e0.1", "a")
     text = open(page).read()
     row = re.search(r'<tr data-series="contact.normal_force">(.*?)</tr>', text.split('id="peers"', 1)[1]).group(1)
     peak = float(re.search(r'data-peer="LIGGGHTS" data-value="([^"]+)"', row).group(1))
@@ -283,14 +290,7 @@ def test_scene_c_report_with_liggghts_in_chromium(tmp):
     need_peer("liggghts")
     if not os.access(CHROMIUM, os.X_OK):
         skip(f"{CHROMIUM} is not installed (bash scripts/setup.sh --all installs chromium)")
-    folder = deck(tmp, "C-rolling-slope.json", "liggghts", "mu_r0.1")
-    run_peer("liggghts", folder)
-    series_csv = os.path.join(tmp, "c-liggghts.csv")
-    run("import", os.path.join(folder, "out.dump"), "--code", "liggghts", "--csv", series_csv)
-    trace, page = os.path.join(tmp, "c.db"), os.path.join(tmp, "c.html")
-    run("run", scene("C-rolling-slope.json"), "--case", "mu_r0.1", "--set", "convention=liggghts",
-        "--trace", trace, "--quiet")
-    run("report", trace, "--output", page, "--peer", f"LIGGGHTS={series_csv}")
+    trace, series_csv, page = liggghts_report(tmp, "C-rolling-slope.json", "mu_r0.1", "c")
     text = open(page).read()
     peers = text.split('id="peers"', 1)[1].split("</table>", 1)[0]
 
