@@ -298,7 +298,7 @@ static int perform(calibration *c, study_run *r, dt_error *err)
     }
     if (c->o->progress) fprintf(c->o->progress, "%s (%d particles) ...\n", label, scene.particle_count);
     dt_trace_run_info info;
-    int rc = c->o->force && !c->trace_exists ? 0 : find_run(c, label, &scene, &info, err);
+    int rc = find_run(c, label, &scene, &info, err);
     if (rc == 1) {
         r->id = info.id;
         bool interrupted = strcmp(info.status, "running") == 0 || strcmp(info.status, "interrupted") == 0;
