@@ -199,6 +199,12 @@ int dt_scene_load_text(const char *text, const char *name_for_messages,
                        const dt_override *overrides, int override_count,
                        const char *case_name, dt_scene *scene, dt_error *err);
 
+/* Whether two canonical texts are the same run: equal once the scene's
+** description, its one prose member, is set aside. A calibration study
+** reuses a recorded run across a reworded description, never across a
+** changed value. False when either text does not parse. */
+bool dt_scene_texts_same_run(const char *a, const char *b);
+
 /* Names of the cases a scene file declares (up to DT_MAX_CASES); returns
 ** the count or -1. */
 int dt_scene_list_cases(const char *path, char names[][DT_NAME_MAX],

@@ -214,6 +214,21 @@ static const load_step steps[] = {
     dt_make_particles,    dt_check_output,
 };
 
+bool dt_scene_texts_same_run(const char *a, const char *b)
+{
+    json_t *ta = a ? json_loads(a, 0, NULL) : NULL;
+    json_t *tb = b ? json_loads(b, 0, NULL) : NULL;
+    bool same = json_is_object(ta) && json_is_object(tb);
+    if (same) {
+        json_object_del(ta, "description");
+        json_object_del(tb, "description");
+        same = json_equal(ta, tb);
+    }
+    json_decref(ta);
+    json_decref(tb);
+    return same;
+}
+
 static int load(const char *text, size_t length, const char *name,
                 const dt_override *overrides, int override_count,
                 const char *case_name, dt_scene *scene, dt_error *err)

@@ -185,7 +185,7 @@ static double seconds_between(const char *start, const char *end)
 
 /* The trace's run under this label: 1 found (info filled), 0 none, -1 error
 ** (also when the label's run was made from another scene: the study file
-** changed under its trace). */
+** or its scene changed under its trace in more than the description). */
 static int find_run(const calibration *c, const char *label, const dt_scene *scene, dt_trace_run_info *info,
                     dt_error *err)
 {
@@ -199,7 +199,7 @@ static int find_run(const calibration *c, const char *label, const dt_scene *sce
         dt_trace_run_info candidate;
         if ((rc = dt_trace_run_info_read(trace, ids[k], &candidate, err))) break;
         if (candidate.command_line && strcmp(candidate.command_line, label) == 0) {
-            if (!candidate.scene_text || strcmp(candidate.scene_text, scene->canonical_text) != 0) {
+            if (!dt_scene_texts_same_run(candidate.scene_text, scene->canonical_text)) {
                 rc = dt_fail(err, DT_ERR_INPUT,
                              "%s: run %lld (\"%s\") was made from another scene than the study file gives "
                              "now; run the study with --force to start again, or with another --trace",

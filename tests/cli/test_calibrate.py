@@ -163,6 +163,20 @@ def test_calibrate_adds_no_run_to_a_trace_of_another_hash_version(tmp):
     assert rows(os.path.join(tmp, "study.db"), counts) == before, "the refused trace gained or lost rows"
 
 
+def test_calibrate_reuses_its_runs_across_a_reworded_scene_description(tmp):
+    # The description is prose: rewording it (as a scene file gains its
+    # provenance) keeps every run; a changed value does not (below).
+    write(tmp, "collision.json", COLLISION)
+    write(tmp, "study.json", STUDY)
+    calibrate(tmp, "--coarse-only")
+    write(tmp, "collision.json", dict(COLLISION, description="calibrated: see the study"))
+    _, again, _ = calibrate(tmp, "--coarse-only")
+    assert again.count("from trace") == 4, again
+    write(tmp, "collision.json", dict(COLLISION, description="calibrated", time_step=4e-5))
+    code, _, err = calibrate(tmp, "--coarse-only", "--quiet", check=False)
+    assert code == 2 and "was made from another scene than the study file gives now" in err, (code, err)
+
+
 def test_calibrate_refuses_a_trace_made_by_another_study(tmp):
     write(tmp, "collision.json", COLLISION)
     write(tmp, "study.json", STUDY)
