@@ -23,6 +23,7 @@ page is remade from the repository without the traces (1.2 GB each with a
 snapshot every 1000 steps; these keep one every 20,000, about 60 MB).
 
 Run: /usr/bin/python3 scripts/bulk_experiment.py run pellets edem --threads 2"""
+import hashlib
 import json
 import os
 import sqlite3
@@ -86,6 +87,15 @@ def variant_args(material, variant):
     raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, liggghts, clamp or nondet-K")
 
 
+def fingerprint(material, extra):
+    """What a run is made of: the scene file's bytes and the arguments beyond
+    it. A completed trace whose row has another fingerprint (the scene file
+    was changed since, as the calibrated opening changed it) is run again."""
+    digest = hashlib.sha256(open(scene_path(material), "rb").read())
+    digest.update("\0".join(extra).encode())
+    return digest.hexdigest()
+
+
 def trace_status(trace):
     if not os.path.exists(trace):
         return None
@@ -122,25 +132,41 @@ def run(material, variant, threads):
     extra, description = variant_args(material, variant)
     if variant.startswith("nondet-"):
         threads = 2
-    status = trace_status(trace)
     key = f"{material}/{variant}"
+    made_of = fingerprint(material, extra)
     data = load_data()
-    seconds = data.get(key, {}).get("seconds", 0.0) if status not in (None, "completed") else 0.0
-    started = time.monotonic()
-    if status in ("running", "interrupted"):
-        print(f"{key}: resuming {trace}", flush=True)
-        demtrace("resume", trace, capture=False)
-    elif status != "completed":
-        print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
-        demtrace("run", scene_path(material), "--threads", str(threads), "--trace", trace, "--force",
-                 "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False)
-    else:
+    entry = data.get(key, {})
+    status = trace_status(trace)
+    if status is not None and entry.get("fingerprint") != made_of:
+        print(f"{key}: {trace} was made from another scene file or arguments; running it again", flush=True)
+        status = None
+    if status == "completed":
         print(f"{key}: completed in {trace}; re-reading it", flush=True)
-        seconds = data.get(key, {}).get("seconds")
-    if status != "completed":
-        seconds += time.monotonic() - started
+        seconds = entry["seconds"]
+    else:
+        # The fingerprint goes in before the run, so that a run interrupted
+        # now is resumed only if its scene is still the same.
+        seconds = entry.get("seconds", 0.0) if status is not None else 0.0
+        data[key] = {"fingerprint": made_of, "seconds": seconds, "description": description}
+        save_data(data)
+        started = time.monotonic()
+        try:
+            if status is not None:
+                print(f"{key}: resuming {trace}", flush=True)
+                demtrace("resume", trace, capture=False)
+            else:
+                print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
+                demtrace("run", scene_path(material), "--threads", str(threads), "--trace", trace, "--force",
+                         "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False)
+        finally:
+            data = load_data()
+            data[key]["seconds"] = seconds + time.monotonic() - started
+            save_data(data)
+        seconds = data[key]["seconds"]
     row = read_row(trace)
-    row.update(description=description, seconds=seconds)
+    if row["kpi"]["mass_lower_compartment.end"] is None:
+        raise SystemExit(f"{key}: {trace} has no final KPIs")
+    row.update(description=description, seconds=seconds, fingerprint=made_of)
     data = load_data()
     data[key] = row
     save_data(data)

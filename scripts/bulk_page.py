@@ -54,8 +54,10 @@ def spread_of(rows, key):
 
 
 def material_section(data, material, out):
-    rows = {v: data.get(f"{material}/{v}") for v in VARIANTS}
-    spread_rows = [data[f"{material}/{s}"] for s in SPREAD if f"{material}/{s}" in data]
+    # An entry without KPIs is a run still going (its fingerprint and time so far).
+    finished = {k: r for k, r in data.items() if "kpi" in r}
+    rows = {v: finished.get(f"{material}/{v}") for v in VARIANTS}
+    spread_rows = [finished[f"{material}/{s}"] for s in SPREAD if f"{material}/{s}" in finished]
     out.append(f"## {MATERIAL_NAMES[material]}\n")
     header = "| variant | " + " | ".join(f"{name} [{unit}]" if unit else name for _, name, unit, _ in COLUMNS)
     out.append(header + " | wall time | command |")
