@@ -34,6 +34,8 @@ const char dt_cmd_run_usage[] =
     "  --trace FILE         the trace database (default: SCENE-NAME.db here);\n"
     "                       with --all-cases every case is one run in it\n"
     "  --force              replace an existing trace\n"
+    "  --append             add the run to the existing trace FILE (a study of several\n"
+    "                       runs, as audit writes) rather than create one\n"
     "  --no-trace           write no trace\n"
     "  --hash-stride N      record the state hash every N steps (default 1)\n"
     "  --snapshot-every N   a restartable snapshot every N steps (default 1000)\n"
@@ -58,6 +60,7 @@ typedef struct run_args {
     const char *csv;
     const char *trace;
     bool force, no_trace;
+    bool append;  /* the first run too goes into an existing trace (a study) */
     int hash_stride, snapshot_every;
     int steps;
     bool quiet;
@@ -78,7 +81,8 @@ static void case_path(const char *base, const char *case_name, bool several, cha
 }
 
 /* The trace of this case: a new file for the first run, the same file (a
-** study) for the next cases of --all-cases. */
+** study) for the next cases of --all-cases; with --append, the existing
+** file for every run. */
 static dt_trace_output *open_trace(const dt_scene *scene, const run_args *args, bool first, dt_error *err)
 {
     char path[1024];
@@ -87,7 +91,7 @@ static dt_trace_output *open_trace(const dt_scene *scene, const run_args *args, 
     dt_trace_options options = dt_default_trace_options();
     if (args->hash_stride) options.hash_stride = (uint32_t)args->hash_stride;
     if (args->snapshot_every) options.snapshot_every = (uint64_t)args->snapshot_every;
-    if (first) return dt_trace_output_open(path, &options, args->force, err);
+    if (first && !args->append) return dt_trace_output_open(path, &options, args->force, err);
     return dt_trace_output_open_study(path, &options, err);
 }
 
@@ -186,6 +190,7 @@ int dt_cmd_run(int argc, char **argv)
         {"--trace", DT_ARG_STRING, &args.trace, 0},
         {"--force", DT_ARG_FLAG, &args.force, 0},
         {"--no-trace", DT_ARG_FLAG, &args.no_trace, 0},
+        {"--append", DT_ARG_FLAG, &args.append, 0},
         {"--hash-stride", DT_ARG_COUNT, &args.hash_stride, 1},
         {"--snapshot-every", DT_ARG_COUNT, &args.snapshot_every, 1},
         {"--steps", DT_ARG_COUNT, &args.steps, 1},
@@ -226,6 +231,10 @@ int dt_cmd_run(int argc, char **argv)
         return dt_cli_report("run", &err);  /* before any trace is created */
     if (args.trace && args.no_trace) {
         fputs("demtrace run: --trace and --no-trace exclude each other\n", stderr);
+        return 2;
+    }
+    if (args.append && (args.force || args.no_trace)) {
+        fprintf(stderr, "demtrace run: --append and %s exclude each other\n", args.force ? "--force" : "--no-trace");
         return 2;
     }
     char command_line[4096];

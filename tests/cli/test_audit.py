@@ -1,6 +1,7 @@
 """demtrace audit: every combination of threads and modes into one trace,
 hash agreement, KPI spread, the cost of determinism, and the report stored
-in the trace."""
+in the trace; and `run --append`, with which the audit's MPI runs join its
+trace."""
 import json
 import math
 import os
@@ -8,6 +9,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
+import clitest  # noqa: E402
 from clitest import SOURCE, main, report, run, scene  # noqa: E402
 
 sys.path.insert(0, os.path.join(SOURCE, "python"))
@@ -106,6 +108,21 @@ def test_a_row_with_more_contacts_than_a_batch_holds(tmp):
     assert len(table) == 3, out
     for run_id, (threads, mode, verdict) in table.items():
         assert verdict.startswith("all 51 equal"), (run_id, threads, verdict)
+
+
+def test_run_append_adds_a_run_to_an_existing_trace(tmp):
+    slope = ["run", scene("C-rolling-slope.json"), "--steps", "30", "--trace", "study.db", "--quiet"]
+    run(*slope, cwd=tmp)
+    run(*slope, "--append", "--threads", "2", cwd=tmp)
+    path = os.path.join(tmp, "study.db")
+    runs = clitest.rows(path, "SELECT id, threads FROM runs ORDER BY id")
+    assert runs == [(1, 1), (2, 2)], runs
+    first, second = (clitest.rows(path, "SELECT step, state_hash FROM steps WHERE run = ? ORDER BY step", r) for r in (1, 2))
+    assert len(first) == 31 and first == second
+    code, _, err = run(*slope, "--append", "--force", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == "demtrace run: --append and --force exclude each other", err
+    code, _, err = run("run", scene("C-rolling-slope.json"), "--append", "--trace", "none.db", cwd=tmp, check=False)
+    assert code == 2 and err.strip() == "none.db: cannot open the trace: No such file or directory", err
 
 
 def test_audit_bad_arguments(tmp):
