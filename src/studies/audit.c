@@ -138,12 +138,16 @@ static spread spread_of(const audit_run *runs, int count, bool nondet, const cha
     }
     spread s = {0, 0, 0, n};
     if (n == 0) return s;
-    double lo = values[0], hi = values[0];
+    /* summed about the first value, so that equal values have exactly that
+    ** mean and a spread of exactly 0 (a sum of value / n can miss the value
+    ** by an ulp: six runs of 442 contacts had std 6.2e-14) */
+    double lo = values[0], hi = values[0], about_first = 0;
     for (int k = 0; k < n; k++) {
-        s.mean += values[k] / n;
+        about_first += values[k] - values[0];
         if (values[k] < lo) lo = values[k];
         if (values[k] > hi) hi = values[k];
     }
+    s.mean = values[0] + about_first / n;
     for (int k = 0; k < n; k++) s.std += (values[k] - s.mean) * (values[k] - s.mean);
     s.std = n > 1 ? sqrt(s.std / (n - 1)) : 0.0;
     s.range = hi - lo;
