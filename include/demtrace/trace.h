@@ -199,6 +199,10 @@ int dt_trace_read_kpi_series(dt_trace *trace, int64_t run, const char *name,
 int dt_trace_read_kpi_final(dt_trace *trace, int64_t run, const char *name, double *value,
                             char **details, dt_error *err);
 
+/* The message of the run's first event of `kind` (events.kind, e.g.
+** "parallel"), malloc'd: 1 found, 0 none (*message NULL), -1 error. */
+int dt_trace_read_event(dt_trace *trace, int64_t run, const char *kind, char **message, dt_error *err);
+
 /* Load the run's scene from its canonical text (dt_scene_free it). */
 int dt_trace_load_scene(dt_trace *trace, const dt_trace_run_info *info, dt_scene *scene,
                         dt_error *err);

@@ -22,7 +22,7 @@ static const dt_command commands[] = {
     {"report", "one HTML page of a trace: identity, KPIs, figures, comparison", dt_cmd_report_usage,
      dt_cmd_report},
     {"kpi", "the draw-down's measurements of a trace step or a positions file", dt_cmd_kpi_usage, dt_cmd_kpi},
-    {"audit", "a scene at several thread counts, both modes: hash agreement, KPI spread, cost",
+    {"audit", "a scene at several thread and MPI rank counts, both modes: hash agreement, KPI spread, cost",
      dt_cmd_audit_usage, dt_cmd_audit},
     {"tradeoff", "a scene at several time steps, integrators, skins, tracing: wall time and KPI error",
      dt_cmd_tradeoff_usage, dt_cmd_tradeoff},

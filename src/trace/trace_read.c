@@ -1,5 +1,5 @@
 /*
-** Reading a trace: runs, their identity, hashes, snapshots and KPIs (the
+** Reading a trace: runs, their identity, hashes, snapshots, KPIs and events (the
 ** reader half of demtrace/trace.h, and the queries the writer, replay and
 ** resume share through trace_internal.h).
 **
@@ -394,6 +394,20 @@ int dt_trace_read_kpi_final(dt_trace *trace, int64_t run, const char *name, doub
         *value = column_value(st, 0);
         if (details) *details = dt_store_strdup(st, 1);
     }
+    sqlite3_finalize(st);
+    return row;
+}
+
+int dt_trace_read_event(dt_trace *trace, int64_t run, const char *kind, char **message, dt_error *err)
+{
+    dt_store *s = &trace->store;
+    sqlite3_stmt *st;
+    *message = NULL;
+    if (dt_store_prepare(s, &st, "SELECT message FROM events WHERE run = ?1 AND kind = ?2 ORDER BY id LIMIT 1",
+                         err))
+        return -1;
+    int row = dt_store_query(s, st, "reading an event", err, "it", run, kind);
+    if (row > 0 && !(*message = strdup(dt_store_text(st, 0)))) row = dt_fail(err, DT_ERR_INTERNAL, "out of memory");
     sqlite3_finalize(st);
     return row;
 }

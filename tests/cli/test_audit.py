@@ -1,16 +1,20 @@
 """demtrace audit: every combination of threads and modes into one trace,
 hash agreement, KPI spread, the cost of determinism, and the report stored
-in the trace; and `run --append`, with which the audit's MPI runs join its
-trace."""
+in the trace; the ranks axis (--ranks: runs under mpirun in the same trace,
+held to the serial bits, a run that differs or fails reported as such);
+and `run --append`, with which those runs join the trace. The tests that
+start mpirun skip when the build has no MPI."""
 import json
 import math
 import os
+import shutil
 import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
 import clitest  # noqa: E402
 from clitest import SOURCE, main, report, run, scene  # noqa: E402
+from test_mpi import MPI_ENV, need_mpi  # noqa: E402
 
 sys.path.insert(0, os.path.join(SOURCE, "python"))
 import demtrace  # noqa: E402
@@ -22,11 +26,13 @@ BED = ["--set", "particles.generate.count=2000", "--set", "particles.generate.re
 
 
 def rows(out):
-    table = {}
+    """The hash agreement table: (run, ranks, threads, mode, verdict) per
+    row, run as printed ("-" for a run on ranks that recorded none)."""
+    table = []
     for line in out.splitlines():
         parts = line.split()
-        if len(parts) >= 6 and parts[0].isdigit() and parts[1].isdigit() and parts[2] in ("det", "nondet"):
-            table[int(parts[0])] = (int(parts[1]), parts[2], " ".join(parts[5:]))
+        if len(parts) >= 7 and parts[1].isdigit() and parts[2].isdigit() and parts[3] in ("det", "nondet"):
+            table.append((parts[0], int(parts[1]), int(parts[2]), parts[3], " ".join(parts[6:])))
     return table
 
 
@@ -36,11 +42,12 @@ def test_audit_detects_the_nondeterministic_mode(tmp):
         report(line)
     table = rows(out)
     assert len(table) == 6
-    for run_id, (threads, mode, verdict) in table.items():
+    for run_id, ranks, threads, mode, verdict in table:
+        assert ranks == 1, table
         if mode == "det" or threads == 1:
             # one thread of the non-deterministic mode adds in the canonical order
             assert verdict.startswith("all 2001 equal"), (run_id, verdict)
-    differing = [v for (t, m, v) in table.values() if m == "nondet" and t > 1 and v.startswith("differ")]
+    differing = [v for (_, _, t, m, v) in table if m == "nondet" and t > 1 and v.startswith("differ")]
     assert differing, "the non-deterministic runs on 2 and 3 threads should part from the deterministic bits"
     assert "cost of determinism" in out and "kinetic_energy" in out
     with sqlite3.connect(os.path.join(tmp, "audit.db")) as c:
@@ -59,7 +66,7 @@ def test_a_deterministic_run_that_differs_fails_the_audit(tmp):
     # one bit flipped after step 100 in the second run: determinism broken, as far as the audit can tell
     code, out, err = run(*audit, "--perturb", "100:0:vx", "--trace", "flipped.db", cwd=tmp, check=False)
     assert code == 1, f"exit status {code}: {err.strip()}"
-    assert rows(out)[2] == (1, "det", "differ first at step 100"), rows(out)
+    assert rows(out)[1] == ("2", 1, 1, "det", "differ first at step 100"), rows(out)
     verdict = out.strip().splitlines()[-1]
     assert verdict == ("FAIL: deterministic run 2 (1 thread, repetition 2) differs from run 1 first at step "
                        "100: the deterministic mode did not repeat its bits"), out
@@ -106,8 +113,132 @@ def test_a_row_with_more_contacts_than_a_batch_holds(tmp):
                     "--trace", "audit.db", cwd=tmp)
     table = rows(out)
     assert len(table) == 3, out
-    for run_id, (threads, mode, verdict) in table.items():
+    for run_id, _, threads, _, verdict in table:
         assert verdict.startswith("all 51 equal"), (run_id, threads, verdict)
+
+
+STEP_COLUMNS = "step, state_hash, positions_hash, velocities_hash, rotations_hash, walls_hash, contacts_hash"
+
+
+def test_audit_on_1_2_3_ranks_has_the_serial_runs_bits(tmp):
+    need_mpi()
+    # the reference, made apart from the audit
+    run("run", scene("bench-bed.json"), *BED, "--trace", "serial.db", "--quiet", cwd=tmp)
+    serial = os.path.join(tmp, "serial.db")
+    expected = clitest.rows(serial, f"SELECT {STEP_COLUMNS} FROM steps ORDER BY step")
+    series = clitest.rows(serial, "SELECT name, step, value FROM kpi_series ORDER BY name, step")
+    contacts = max(v for name, _, v in series if name == "contact_count")
+    assert len(expected) == 2001 and contacts > 300, (len(expected), contacts)
+    _, out, _ = run("audit", scene("bench-bed.json"), *BED, "--ranks", "1,2,3", "--threads", "1,2", "--modes", "det",
+                    "--trace", "audit.db", cwd=tmp, env=MPI_ENV)
+    for line in out.splitlines()[:10]:
+        report(line)
+    assert rows(out) == [(str(k + 1), ranks, threads, "det", "all 2001 equal")
+                         for k, (ranks, threads) in enumerate([(1, 1), (1, 2), (2, 1), (2, 2), (3, 1), (3, 2)])], out
+    assert out.strip().splitlines()[-1] == ("PASS: the 6 deterministic runs (4 of them on MPI ranks) have run 1's "
+                                            "state hash at every step both recorded"), out
+    for name in ("kinetic_energy", "contact_count"):
+        assert any(line.split()[:3] == [name, "det", "n=6"] and line.endswith("std 0          range 0")
+                   for line in out.splitlines()), (name, out)
+    path = os.path.join(tmp, "audit.db")
+    for run_id in range(1, 7):
+        assert clitest.rows(path, f"SELECT {STEP_COLUMNS} FROM steps WHERE run = ? ORDER BY step", run_id) == expected, \
+            f"run {run_id}'s hashes are not the serial run's"
+        assert clitest.rows(path, "SELECT name, step, value FROM kpi_series WHERE run = ? ORDER BY name, step",
+                            run_id) == series, f"run {run_id}'s KPI series are not the serial run's"
+    events = clitest.rows(path, "SELECT run, message FROM events WHERE kind = 'parallel' ORDER BY run")
+    assert [(r, m.split(",")[0]) for r, m in events] == [
+        (3, "2 MPI ranks x 1 threads"), (4, "2 MPI ranks x 2 threads"),
+        (5, "3 MPI ranks x 1 threads"), (6, "3 MPI ranks x 2 threads")], events
+    assert clitest.rows(path, "SELECT text FROM reports WHERE kind = 'audit'")[0][0] == out
+
+
+def launcher(tmp, name, body):
+    """An mpirun stand-in at tmp/name: a shell script around the real one."""
+    path = os.path.join(tmp, name)
+    with open(path, "w") as f:
+        f.write(f"#!/bin/sh\n{body}\n")
+    os.chmod(path, 0o755)
+    return path
+
+
+def test_audit_reports_a_run_on_ranks_that_differs(tmp):
+    need_mpi()
+    # the run on 2 ranks gets another gravity: its bits must part from step 1
+    heavier = launcher(tmp, "heavier", f'exec {shutil.which("mpirun")} "$@" --set "gravity=[0,0,-9.9]"')
+    code, out, err = run("audit", scene("bench-bed.json"), *BED, "--steps", "50", "--ranks", "2", "--threads", "1",
+                         "--modes", "det", "--trace", "audit.db", cwd=tmp, check=False,
+                         env=dict(MPI_ENV, DEMTRACE_MPIRUN=heavier))
+    assert code == 1, f"exit status {code}: {err.strip()}"
+    path = os.path.join(tmp, "audit.db")
+    first = clitest.rows(path, "SELECT min(a.step) FROM steps a JOIN steps b ON a.step = b.step"
+                               " WHERE a.run = 1 AND b.run = 2 AND a.state_hash <> b.state_hash")[0][0]
+    assert first == 1, first
+    assert rows(out) == [("1", 1, 1, "det", "all 51 equal"), ("2", 2, 1, "det", "differ first at step 1")], out
+    verdict = out.strip().splitlines()[-1]
+    assert verdict == ("FAIL: deterministic run 2 (2 ranks x 1 thread, repetition 1) differs from run 1 first at "
+                       "step 1: the deterministic mode did not repeat its bits"), out
+    report(verdict)
+
+
+def test_audit_reports_a_run_on_ranks_that_fails(tmp):
+    need_mpi()
+    audit = ["audit", scene("bench-bed.json"), *BED, "--steps", "20", "--ranks", "1,2", "--threads", "1",
+             "--modes", "det"]
+    refusal = ("command line: --set nosuch.key: no such key; the top level has name, description, time_step, "
+               "duration, integrator, convention, seed, skin, gravity, materials, interactions, walls, particles, "
+               "output")
+    # rank 0 refuses its command line: mpirun ends the job with status 2
+    broken = launcher(tmp, "broken", f'exec {shutil.which("mpirun")} "$@" --set nosuch.key=1')
+    code, out, err = run(*audit, "--trace", "broken.db", cwd=tmp, check=False, env=dict(MPI_ENV, DEMTRACE_MPIRUN=broken))
+    assert code == 1, f"exit status {code}: {err.strip()}"
+    assert rows(out) == [("1", 1, 1, "det", "all 21 equal"),
+                         ("-", 2, 1, "det", f"failed: mpirun exited with status 2: {refusal}")], out
+    assert out.strip().splitlines()[-1] == ("FAIL: the run on 2 ranks x 1 thread (repetition 1) failed (its row says "
+                                            "why), so it could not be held to run 1's bits"), out
+    assert err.startswith("demtrace audit: the run on 2 ranks x 1 thread failed (mpirun exited with status 2: "), err
+    assert refusal in err.splitlines()[1:] and "mpirun detected that one or more processes exited" in err, err
+    assert clitest.rows(os.path.join(tmp, "broken.db"), "SELECT text FROM reports WHERE kind = 'audit'")[0][0] == out
+    # a launcher that makes no MPI job: one demtrace in one process, whose bits
+    # would agree with the serial run's for the wrong reason
+    alone = launcher(tmp, "alone", 'shift 3\nexec "$@"')
+    code, out, err = run(*audit, "--trace", "alone.db", cwd=tmp, check=False, env=dict(MPI_ENV, DEMTRACE_MPIRUN=alone))
+    assert code == 1, f"exit status {code}: {err.strip()}"
+    assert rows(out)[1] == ("2", 2, 1, "det", 'failed: run 2 records no MPI ranks (no event "parallel"): mpirun did '
+                            "not make its copies of demtrace one MPI job; expected Open MPI's mpirun, the MPI this "
+                            "build has"), out
+    report(rows(out)[1][4])
+
+
+def test_audit_ranks_bad_arguments(tmp):
+    def refused(args, message, env=None):
+        code, _, err = run("audit", scene("C-rolling-slope.json"), "--steps", "10", *args, "--trace", "t.db", cwd=tmp,
+                           check=False, env=env)
+        assert code == 2 and err.strip() == message, (args, code, err)
+
+    listed = "demtrace audit: --ranks: expected up to 16 whole numbers from 1 to 1024 separated by commas, got"
+    for value in ("0", "-2", "x", "2.5", "1,1025", ",".join(str(k) for k in range(1, 18))):
+        refused(["--ranks", value], f'{listed} "{value}"')
+    refused(["--ranks", ""], 'demtrace audit: --ranks: expected a list, got ""')
+    refused(["--ranks", "1,2,2"], 'demtrace audit: --ranks: 2 is listed twice in "1,2,2"; expected each rank count '
+                                  "once (--repeat K makes K runs of each)")
+    refused(["--ranks", "2", "--perturb", "5:0:x"], "demtrace audit: --perturb: not with runs on 2 ranks (demtrace run "
+            "refuses --perturb under mpirun: it would flip a bit of the state gathered on rank 0, which no rank "
+            "steps); expected --perturb or --ranks above 1, not both")
+    refused(["--ranks", "1,3", "--modes", "nondet"], "demtrace audit: --ranks: runs on 3 ranks are deterministic, held "
+            "to the serial deterministic run's bits; expected --modes det or det,nondet")
+    _, version, _ = run("--version")
+    if "mpi: built in" not in version:
+        refused(["--ranks", "1,2"], "demtrace audit: --ranks: runs on 2 ranks need MPI, and this build has none; "
+                "expected a build with it (meson setup -Dmpi=enabled, libopenmpi-dev installed)")
+    else:
+        refused(["--ranks", "1,2"], "demtrace audit: --ranks: runs on 2 ranks need mpirun, which is not in PATH; "
+                "expected Open MPI's mpirun (openmpi-bin) in PATH, or its path in DEMTRACE_MPIRUN",
+                env={"PATH": tmp})
+        for given, why in (("/no/such/mpirun", "not an executable file"), ("no-such-mpirun", "not in PATH")):
+            refused(["--ranks", "2"], f"demtrace audit: --ranks: DEMTRACE_MPIRUN={given}: {why}; expected the path "
+                    "of an mpirun, or its name in PATH", env={"DEMTRACE_MPIRUN": given})
+    assert not os.path.exists(os.path.join(tmp, "t.db")), "a refused audit created its trace"
 
 
 def test_run_append_adds_a_run_to_an_existing_trace(tmp):
