@@ -15,7 +15,10 @@
 ** in each sorted run of records (a worker's pairs, its walls; or a list),
 ** the records whose i lies in the block, found by binary search. The
 ** (group, block) items are split among the workers in contiguous shares
-** of about equal bytes; the digests do not depend on the split.
+** of about equal bytes; the digests do not depend on the split. A block's
+** digests from its bytes laid out whole, and the step hash from every
+** block's digests, are functions of their own, so that a process holding
+** only parts of the state (an MPI run's ranks) computes the same value.
 */
 #include "trace/canonical.h"
 
@@ -94,11 +97,11 @@ static bool records_current(const dt_world *world)
 /* The particle groups hashed by id blocks (canonical.h), in dt_hash_group
 ** order: the walls group sits between rotations and contacts and is not
 ** blocked. */
-enum { ARRAY_GROUPS = 3, BLOCKED_GROUPS = 4 };
+enum { ARRAY_GROUPS = 3, BLOCKED_GROUPS = DT_HASH_BLOCKED_GROUPS };
 
-static int block_count(int n)
+int dt_hash_block_count(int particles)
 {
-    return (n + DT_HASH_BLOCK - 1) / DT_HASH_BLOCK;
+    return (particles + DT_HASH_BLOCK - 1) / DT_HASH_BLOCK;
 }
 
 /* One sorted run of canonical contact records: a worker's pair or wall
@@ -148,16 +151,34 @@ static void find_block_starts(block_task *task, record_run *run, int32_t count)
     }
 }
 
+/* An array group's block digest: its x, y and z slices of `count` doubles. */
+static uint64_t digest_slices(const double *const xyz[3], int count)
+{
+    XXH3_state_t state;
+    XXH3_64bits_reset(&state);
+    for (int c = 0; c < 3; c++) XXH3_64bits_update(&state, xyz[c], (size_t)count * sizeof(double));
+    return XXH3_64bits_digest(&state);
+}
+
 static uint64_t hash_array_block(const dt_particles *p, int group, int block)
 {
     const double *const arrays[ARRAY_GROUPS][3] = {
         {p->px, p->py, p->pz}, {p->vx, p->vy, p->vz}, {p->wx, p->wy, p->wz}};
     int lo = block * DT_HASH_BLOCK, hi = lo + DT_HASH_BLOCK < p->count ? lo + DT_HASH_BLOCK : p->count;
-    XXH3_state_t state;
-    XXH3_64bits_reset(&state);
-    for (int c = 0; c < 3; c++)
-        XXH3_64bits_update(&state, arrays[group][c] + lo, (size_t)(hi - lo) * sizeof(double));
-    return XXH3_64bits_digest(&state);
+    const double *const slices[3] = {arrays[group][0] + lo, arrays[group][1] + lo, arrays[group][2] + lo};
+    return digest_slices(slices, hi - lo);
+}
+
+void dt_hash_block_digests(const dt_hash_block_bytes *block, uint64_t digest[DT_HASH_BLOCKED_GROUPS])
+{
+    for (int g = 0; g < ARRAY_GROUPS; g++) {
+        const double *a = block->arrays[g];
+        const double *const slices[3] = {a, a + block->count, a + 2 * block->count};
+        digest[g] = digest_slices(slices, block->count);
+    }
+    /* one call over the bytes an XXH3 stream would take in parts: the same value */
+    digest[ARRAY_GROUPS] = XXH3_64bits(block->contact_bytes ? block->contacts : (const unsigned char *)"",
+                                       block->contact_bytes);
 }
 
 /* A block's contacts: from each run in order, its records in the block. */
@@ -295,10 +316,37 @@ static int group_slot(int g)
     return slots[g];
 }
 
+void dt_state_hash_from_digests(const dt_world *world, int particles, const uint64_t *digest, long live,
+                                dt_state_hash *out)
+{
+    int blocks = dt_hash_block_count(particles);
+    for (int g = 0; g < BLOCKED_GROUPS; g++)
+        out->group[group_slot(g)] = XXH3_64bits(digest + (size_t)g * (size_t)blocks,
+                                                sizeof(uint64_t) * (size_t)blocks);
+    out->group[DT_HASH_WALLS] = hash_walls(world);
+    out->step = world->step;
+
+    unsigned char header[32];
+    uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)particles;
+    uint64_t step = world->step;
+    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)live;
+    memcpy(header, "demtrace", 8);
+    memcpy(header + 8, &version, 4);
+    memcpy(header + 12, &count, 4);
+    memcpy(header + 16, &step, 8);
+    memcpy(header + 24, &wall_count, 4);
+    memcpy(header + 28, &contacts, 4);
+    XXH3_state_t total;
+    XXH3_64bits_reset(&total);
+    XXH3_64bits_update(&total, header, sizeof header);
+    XXH3_64bits_update(&total, out->group, sizeof out->group);
+    out->state = XXH3_64bits_digest(&total);
+}
+
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
 {
     int workers = dt_pool_size(world->pool);
-    block_task task = {.world = world, .blocks = block_count(world->particles.count),
+    block_task task = {.world = world, .blocks = dt_hash_block_count(world->particles.count),
                        .record = dt_contact_record_size(world)};
     task.item_count = BLOCKED_GROUPS * task.blocks;
     task.digest = malloc(sizeof(uint64_t) * (size_t)(task.item_count + 1));
@@ -313,27 +361,7 @@ int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
 
     long live = 0;
     for (int b = 0; b < task.blocks; b++) live += task.live[b];
-    for (int g = 0; g < BLOCKED_GROUPS; g++)
-        out->group[group_slot(g)] = XXH3_64bits(task.digest + (size_t)g * (size_t)task.blocks,
-                                                sizeof(uint64_t) * (size_t)task.blocks);
-    out->group[DT_HASH_WALLS] = hash_walls(world);
+    dt_state_hash_from_digests(world, world->particles.count, task.digest, live, out);
     free_task(&task);
-    out->step = world->step;
-
-    unsigned char header[32];
-    uint32_t version = DT_CANONICAL_VERSION, count = (uint32_t)world->particles.count;
-    uint64_t step = world->step;
-    uint32_t wall_count = (uint32_t)world->wall_count, contacts = (uint32_t)live;
-    memcpy(header, "demtrace", 8);
-    memcpy(header + 8, &version, 4);
-    memcpy(header + 12, &count, 4);
-    memcpy(header + 16, &step, 8);
-    memcpy(header + 24, &wall_count, 4);
-    memcpy(header + 28, &contacts, 4);
-    XXH3_state_t total;
-    XXH3_64bits_reset(&total);
-    XXH3_64bits_update(&total, header, sizeof header);
-    XXH3_64bits_update(&total, out->group, sizeof out->group);
-    out->state = XXH3_64bits_digest(&total);
     return 0;
 }

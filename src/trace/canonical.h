@@ -78,4 +78,38 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 ** 0, or -1 when out of memory. */
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
 
+/* ---- the hash from parts of the state (an MPI run's ranks) ----
+** A process that holds only some particles digests the blocks it holds
+** whole and the blocks it assembled from the pieces the others sent; one
+** process forms the step hash from all the digests. These are the two levels of dt_state_hash_compute, so the
+** result is its value bit for bit. */
+
+/* The blocked groups in the order of a block's digests: positions,
+** velocities, rotations, contacts (the walls group is not blocked). */
+#define DT_HASH_BLOCKED_GROUPS 4
+
+/* Id blocks of a state of `particles` particles. */
+int dt_hash_block_count(int particles);
+
+/* One id block's canonical bytes laid out whole: for each array group its
+** slices x[count], y[count], z[count] one after the other, and the
+** block's contact records (its pairs by (i, j), then its wall contacts by
+** (i, wall)) with global ids. */
+typedef struct dt_hash_block_bytes {
+    int count;                      /* particles in the block */
+    const double *arrays[3];        /* positions, velocities, rotations: [3 count] each */
+    const unsigned char *contacts;
+    size_t contact_bytes;
+} dt_hash_block_bytes;
+
+/* The block's digests, in DT_HASH_BLOCKED_GROUPS order. */
+void dt_hash_block_digests(const dt_hash_block_bytes *block, uint64_t digest[DT_HASH_BLOCKED_GROUPS]);
+
+/* The step hash from the digests of every block of a bed of `particles`
+** particles (digest[g * blocks + b]: group g, block b) with `live` live
+** contacts, and the walls and step of `world` (any world of the run at
+** this step: walls are on every rank). */
+void dt_state_hash_from_digests(const dt_world *world, int particles, const uint64_t *digest, long live,
+                                dt_state_hash *out);
+
 #endif
