@@ -284,6 +284,14 @@ void dt_world_keep_contact_records(dt_world *world, uint64_t stride)
 }
 
 uint64_t dt_world_step_index(const dt_world *world) { return world->step; }
+
+int dt_world_require_state(const dt_world *world, const char *reader, dt_error *err)
+{
+    if (!world->state_elsewhere) return 0;
+    return dt_fail(err, DT_ERR_INTERNAL, "%s read the state after step %llu, which stayed on the MPI ranks: "
+                   "the run loop did not declare that this step's outputs need it (demtrace/run.h, "
+                   "DT_STEP_NEEDS_STATE)", reader, (unsigned long long)world->step);
+}
 double dt_world_time(const dt_world *world) { return (double)world->step * world->dt; }
 int dt_world_particle_count(const dt_world *world) { return world->particles.count; }
 const dt_scene *dt_world_scene(const dt_world *world) { return world->scene; }

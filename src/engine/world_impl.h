@@ -31,6 +31,14 @@ typedef struct dt_world_stats {
     uint64_t coulomb_slides;     /* contact evaluations on the Coulomb limit */
 } dt_world_stats;
 
+/* A state hash the world did not compute: the hash of a step whose state
+** stayed on an MPI run's ranks, as they computed it (the trace's
+** dt_state_hash, trace/canonical.h, which checks that the layouts agree). */
+typedef struct dt_remote_hash {
+    uint64_t step, state;
+    uint64_t group[5];           /* the trace's hash groups, in its order */
+} dt_remote_hash;
+
 /* What one worker found in a phase; padded to its own cache line. */
 typedef struct dt_worker_scratch {
     uint64_t slides, clamps;
@@ -131,7 +139,25 @@ struct dt_world {
     ** eval_step: the step whose time the forces are evaluated at. */
     int (*exchange)(void *context, dt_world *world, uint64_t eval_step, dt_error *err);
     void *exchange_context;
+
+    /* An MPI run's rank 0 (src/parallel/session.c) gathers the ranks'
+    ** particles and contacts into this world only after the steps whose
+    ** outputs read them (the step needs of demtrace/run.h). After the
+    ** others state_elsewhere is set: the step, time, walls, gravity and
+    ** statistics are current, the particles and contacts those of an
+    ** earlier step, and remote_hash is the state hash the ranks computed,
+    ** when has_remote_hash and its step is the world's. Readers of the
+    ** state refuse such a world (dt_world_require_state); a restore or a
+    ** gather clears it. Always false in a serial run. */
+    bool state_elsewhere;
+    bool has_remote_hash;
+    dt_remote_hash remote_hash;
 };
+
+/* 0 when the world holds its step's state; otherwise -1 with err
+** (DT_ERR_INTERNAL) saying that `reader` read the state of a step whose
+** needs the run loop did not declare. */
+int dt_world_require_state(const dt_world *world, const char *reader, dt_error *err);
 
 /* Stage entry points (each in its own file). */
 /* The lists for the current positions (neighbour.c). -1 with err when out

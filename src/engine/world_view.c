@@ -5,10 +5,25 @@
 */
 #include "engine/world_impl.h"
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+/* The view has no error to return: a read of a state that stayed on an MPI
+** run's ranks (world_impl.h, state_elsewhere) is a bug in the needs the
+** run loop declared, and stops the process rather than measure a stale
+** state. */
+static void require_state(const dt_world *world, const char *reader)
+{
+    dt_error err;
+    if (dt_world_require_state(world, reader, &err) == 0) return;
+    fprintf(stderr, "demtrace: internal error: %s\n", err.message);
+    abort();
+}
 
 dt_particles_view dt_world_particles(const dt_world *world)
 {
+    require_state(world, "a reader of the particles");
     const dt_particles *p = &world->particles;
     return (dt_particles_view){
         .count = p->count,
@@ -40,6 +55,7 @@ dt_wall_view dt_world_wall(const dt_world *world, int wall)
 
 void dt_world_contact_counts(const dt_world *world, int *counts)
 {
+    require_state(world, "a reader of the contacts");
     memset(counts, 0, sizeof(int) * (size_t)world->particles.count);
     const dt_contact_list *pp = &world->pp, *pw = &world->pw;
     for (int k = 0; k < pp->count; k++)

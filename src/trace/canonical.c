@@ -17,8 +17,8 @@
 ** (group, block) items are split among the workers in contiguous shares
 ** of about equal bytes; the digests do not depend on the split. A block's
 ** digests from its bytes laid out whole, and the step hash from every
-** block's digests, are functions of their own, so that a process holding
-** only parts of the state (an MPI run's ranks) computes the same value.
+** block's digests, are functions of their own: an MPI run's ranks compute
+** the same value from their parts with them (src/parallel/block_hash.h).
 */
 #include "trace/canonical.h"
 
@@ -38,6 +38,9 @@
 /* A step's hash as computed and as a trace row carries it: one group list. */
 _Static_assert(sizeof(((dt_state_hash *)0)->group) == sizeof(((dt_step_hash *)0)->group),
                "the state hash and the steps row disagree on the hash groups");
+/* ... and the one the ranks of an MPI run leave in rank 0's world */
+_Static_assert(sizeof(((dt_state_hash *)0)->group) == sizeof(((dt_remote_hash *)0)->group),
+               "the state hash and the world's remote hash disagree on the hash groups");
 
 size_t dt_contact_record_size(const dt_world *world)
 {
@@ -345,6 +348,7 @@ void dt_state_hash_from_digests(const dt_world *world, int particles, const uint
 
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
 {
+    if (world->state_elsewhere) return -1;
     int workers = dt_pool_size(world->pool);
     block_task task = {.world = world, .blocks = dt_hash_block_count(world->particles.count),
                        .record = dt_contact_record_size(world)};
@@ -363,5 +367,26 @@ int dt_state_hash_compute(const dt_world *world, dt_state_hash *out)
     for (int b = 0; b < task.blocks; b++) live += task.live[b];
     dt_state_hash_from_digests(world, world->particles.count, task.digest, live, out);
     free_task(&task);
+    return 0;
+}
+
+bool dt_state_hash_available(const dt_world *world)
+{
+    return !world->state_elsewhere || (world->has_remote_hash && world->remote_hash.step == world->step);
+}
+
+int dt_state_hash_of_step(const dt_world *world, dt_state_hash *out, dt_error *err)
+{
+    if (!world->state_elsewhere) {
+        if (dt_state_hash_compute(world, out) == 0) return 0;
+        return dt_fail(err, DT_ERR_INTERNAL, "hashing step %llu: out of memory", (unsigned long long)world->step);
+    }
+    if (!dt_state_hash_available(world))
+        return dt_fail(err, DT_ERR_INTERNAL, "hashing step %llu: its state is on the MPI ranks, which were not "
+                       "asked for its hash (the run loop declares each step's needs: demtrace/run.h)",
+                       (unsigned long long)world->step);
+    out->step = world->remote_hash.step;
+    out->state = world->remote_hash.state;
+    memcpy(out->group, world->remote_hash.group, sizeof out->group);
     return 0;
 }

@@ -42,10 +42,12 @@
 #ifndef DT_TRACE_CANONICAL_H
 #define DT_TRACE_CANONICAL_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "common/bytes.h"
+#include "demtrace/errors.h"
 #include "demtrace/trace.h"
 #include "engine/contact_record.h"
 #include "engine/world_impl.h"
@@ -75,13 +77,24 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 ** records the force kernels kept for this step when there are any, from
 ** the lists otherwise. With several workers the blocks are hashed on
 ** different workers (a block's digest does not depend on which). Returns
-** 0, or -1 when out of memory. */
+** 0, or -1 when out of memory or when the world's state is not in it (an
+** MPI run's rank 0 between gathers: world_impl.h, state_elsewhere). */
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
+
+/* The hash of the world's step as the trace records it: computed from the
+** world, or, when its state is on the ranks of an MPI run, the one the
+** ranks computed for this step (world->remote_hash). -1 with err when out
+** of memory, or when the ranks computed none for this step: an output
+** read a step whose needs the run loop did not declare (demtrace/run.h). */
+int dt_state_hash_of_step(const dt_world *world, dt_state_hash *out, dt_error *err);
+/* Whether dt_state_hash_of_step can answer for the world's step. */
+bool dt_state_hash_available(const dt_world *world);
 
 /* ---- the hash from parts of the state (an MPI run's ranks) ----
 ** A process that holds only some particles digests the blocks it holds
-** whole and the blocks it assembled from the pieces the others sent; one
-** process forms the step hash from all the digests. These are the two levels of dt_state_hash_compute, so the
+** whole and the blocks it assembled from the pieces the others sent
+** (src/parallel/hash_pieces.h); one process forms the step hash from all
+** the digests. These are the two levels of dt_state_hash_compute, so the
 ** result is its value bit for bit. */
 
 /* The blocked groups in the order of a block's digests: positions,

@@ -121,6 +121,7 @@ static void unshuffle8(unsigned char *out, const unsigned char *in, size_t count
 
 int dt_snapshot_encode(const dt_world *world, dt_snapshot_buffers *b, dt_error *err)
 {
+    if (dt_world_require_state(world, "a snapshot", err)) return -1;
     const dt_particles *p = &world->particles;
     size_t n = (size_t)p->count;
     long live = dt_canonical_contacts(world, &b->contacts);
@@ -343,6 +344,7 @@ int dt_world_restore_raw_snapshot(dt_world *world, const void *bytes, size_t siz
     }
     world->step = h.step;
     world->recorded_step = DT_NO_RECORDS;  /* the kept records describe the old state */
+    world->state_elsewhere = world->has_remote_hash = false;  /* the whole state is here now */
     if (fill_list(world, &world->pp, true, records, h.pair_contacts, h.record_size) ||
         fill_list(world, &world->pw, false, records + (size_t)h.pair_contacts * h.record_size,
                   h.wall_contacts, h.record_size))
