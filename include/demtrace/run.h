@@ -23,6 +23,17 @@ typedef struct dt_run_identity {
     const char *command_line;  /* as typed, for the record */
 } dt_run_identity;
 
+/* What the run loop and its outputs read of the world after a step,
+** beyond its step, time, walls and statistics, which are always current.
+** A stepper that does not keep the whole state in the run loop's world (an
+** MPI run's rank 0: src/parallel/parallel.h) is told before each step and
+** brings exactly that into it; a reader of anything else refuses the
+** world (dt_world_require_state) rather than read a stale state. */
+enum {
+    DT_STEP_NEEDS_HASH = 1u << 0,   /* the state hash: a trace's row of a hashed step */
+    DT_STEP_NEEDS_STATE = 1u << 1,  /* particles and contacts: snapshots, KPIs, validity checks */
+};
+
 /* An output: every callback may be NULL. Each returns 0 or -1 with err set,
 ** which stops the run. */
 typedef struct dt_output {
@@ -34,6 +45,15 @@ typedef struct dt_output {
     int (*begin)(void *self, const dt_run_identity *id, const dt_world *world, dt_error *err);
     /* after every step, including step 0 (the initial state) before the first */
     int (*step)(void *self, const dt_world *world, dt_error *err);
+    /* whether the step callback reads the world's state after `step`
+    ** beyond its hash at the multiples of hash_stride (a snapshot), asked
+    ** before the step; NULL: it reads the state after every step. The
+    ** other callbacks read the state only where the run loop has it: kpi
+    ** at the KPI samples, final_kpi at the draw-down's settled and last
+    ** steps, end after the last step of a completed run (the state of a
+    ** failed MPI run's last step may have stayed on the ranks); event
+    ** reads a world's step and time. */
+    bool (*reads_state)(void *self, uint64_t step);
     /* the KPI sample of this step: names[k] = values[k] */
     int (*kpi)(void *self, const dt_world *world, const char *const *names,
                const double *values, int count, dt_error *err);
@@ -56,9 +76,10 @@ typedef struct dt_run_control {
     uint64_t stop_after_step;  /* 0: the scene's duration decides */
     bool quiet;                /* no progress line */
     /* Steps the world one step instead of dt_world_step, when set: an MPI
-    ** run's rank 0 steps its own part of the bed and gathers the whole
-    ** state into `world` for the outputs (src/parallel/parallel.h). */
-    int (*step)(void *context, dt_world *world, dt_error *err);
+    ** run's rank 0 steps its own part of the bed and brings into `world`
+    ** what `needs` (DT_STEP_NEEDS_*) says the outputs read after this step
+    ** (src/parallel/parallel.h). */
+    int (*step)(void *context, dt_world *world, unsigned needs, dt_error *err);
     void *step_context;
 } dt_run_control;
 
@@ -96,7 +117,7 @@ typedef struct dt_resume_options {
     const dt_scene *scene;     /* NULL: the run's recorded scene text */
     uint64_t stop_after_step;  /* 0: the scene's end (tests stop early) */
     bool quiet;                /* no progress line */
-    int (*step)(void *context, dt_world *world, dt_error *err);  /* as dt_run_control's */
+    int (*step)(void *context, dt_world *world, unsigned needs, dt_error *err);  /* as dt_run_control's */
     void *step_context;
 } dt_resume_options;
 

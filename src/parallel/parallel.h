@@ -58,8 +58,10 @@ void dt_parallel_finish(void);
 typedef struct dt_parallel_run dt_parallel_run;
 dt_parallel_run *dt_parallel_run_new(const dt_output *out, uint64_t stop_after_step, bool quiet);
 /* One step of `world` (the run loop's, whole on rank 0): the ranks step
-** their parts, then the state is gathered into it. */
-int dt_parallel_step(void *context, dt_world *world, dt_error *err);
+** their parts, then the state is gathered into it, whatever `needs` (what
+** the outputs read after the step, DT_STEP_NEEDS_* of demtrace/run.h)
+** says. */
+int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *err);
 /* The run is over (completed, stopped or failed): the followers drop
 ** their parts. Frees the run. */
 void dt_parallel_run_end(dt_parallel_run *run);

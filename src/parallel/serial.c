@@ -33,9 +33,10 @@ dt_parallel_run *dt_parallel_run_new(const dt_output *out, uint64_t stop_after_s
     return NULL;
 }
 
-int dt_parallel_step(void *context, dt_world *world, dt_error *err)
+int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *err)
 {
     (void)context;
+    (void)needs;
     return dt_world_step(world, err);
 }
 

@@ -295,8 +295,9 @@ static int start_run(dt_parallel_run *run, dt_world *whole, dt_error *err)
     return 0;
 }
 
-int dt_parallel_step(void *context, dt_world *world, dt_error *err)
+int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *err)
 {
+    (void)needs;  /* the whole state is gathered after every step */
     dt_parallel_run *run = context;
     if (!run->part.started && start_run(run, world, err)) return -1;
     bool last = world->step + 1 >= run->last_step;

@@ -21,11 +21,16 @@ uint64_t dt_scene_step_count(const dt_scene *scene)
     return (uint64_t)llround(scene->duration / scene->time_step);
 }
 
-static int sample(dt_output *out, dt_probe_set *probes, const dt_world *world, dt_error *err)
+static bool sample_due(const dt_output *out, const dt_probe_set *probes, const dt_world *world, uint64_t step)
 {
     const dt_output_def *def = &world->scene->output;
-    if (!out->kpi || probes->count == 0) return 0;
-    if (world->step % (uint64_t)(def->kpi_every > 0 ? def->kpi_every : 1) != 0) return 0;
+    return out->kpi && probes->count > 0 && step % (uint64_t)(def->kpi_every > 0 ? def->kpi_every : 1) == 0;
+}
+
+static int sample(dt_output *out, dt_probe_set *probes, const dt_world *world, dt_error *err)
+{
+    if (!sample_due(out, probes, world, world->step)) return 0;
+    if (dt_world_require_state(world, "the KPI sample", err)) return -1;
     dt_probe_set_sample(probes, world);
     return out->kpi(out->self, world, probes->names, probes->values, probes->count, err);
 }
@@ -58,6 +63,7 @@ static const kpi_stage at_end = {"end", DT_KPI_MASS_LOWER | DT_KPI_REPOSE_TOP | 
 static int drawdown_kpis(dt_world *world, const kpi_stage *stage, dt_output *out, dt_error *err)
 {
     if (!world->scene->drawdown.present) return 0;
+    if (dt_world_require_state(world, "the draw-down's KPIs", err)) return -1;
     const unsigned groups[] = {DT_KPI_MASS_LOWER, DT_KPI_BULK, DT_KPI_REPOSE_TOP, DT_KPI_REPOSE_BOTTOM};
     for (int g = 0; g < 4; g++) {
         if (!(stage->what & groups[g])) continue;
@@ -83,6 +89,20 @@ int dt_run_final_kpis_ahead(const dt_world *world, const char *when[DT_RUN_FINAL
     return count;
 }
 
+/* What the run loop and its outputs read after `step` (DT_STEP_NEEDS_*),
+** asked before it: each term is the schedule its reader follows below, so
+** that a stepper whose state is elsewhere brings in what is read. */
+static unsigned step_needs(const dt_output *out, const dt_probe_set *probes, const dt_run_validity *validity,
+                           const dt_world *world, uint64_t step, uint64_t settled, uint64_t last)
+{
+    unsigned needs = out->hash_stride && step % out->hash_stride == 0 ? DT_STEP_NEEDS_HASH : 0;
+    bool state = step == last  /* the final KPIs; the trace's end: hash, snapshot */
+                 || step == settled  /* the draw-down's KPIs before the opening */
+                 || sample_due(out, probes, world, step) || dt_run_validity_reads(validity, step)
+                 || (out->step && (!out->reads_state || out->reads_state(out->self, step)));
+    return state ? needs | DT_STEP_NEEDS_STATE : needs;
+}
+
 int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
                  const dt_run_control *control, dt_error *err)
 {
@@ -103,8 +123,13 @@ int dt_run_world(dt_world *world, const dt_run_identity *id, dt_output *out,
     dt_progress_start(&progress, world->step, last, world->dt, control && control->quiet);
     uint64_t settled = world->scene->drawdown.present ? dt_drawdown_settled_step(world) : 0;
     while (rc == 0 && world->step < last) {
-        int stepped = control && control->step ? control->step(control->step_context, world, err)
-                                               : dt_world_step(world, err);
+        int stepped = 0;
+        if (control && control->step) {
+            unsigned needs = step_needs(out, &probes, &validity, world, world->step + 1, settled, last);
+            stepped = control->step(control->step_context, world, needs, err);
+        } else {
+            stepped = dt_world_step(world, err);
+        }
         if (stepped) { rc = -1; break; }
         if (dt_run_validity_after_step(&validity, world, out, err)) { rc = -1; break; }
         if (out->step && out->step(out->self, world, err)) { rc = -1; break; }
@@ -140,6 +165,15 @@ static int fan_begin(void *self, const dt_run_identity *id, const dt_world *w, d
 { FAN_FORWARD(begin, id, w, err) }
 static int fan_step(void *self, const dt_world *w, dt_error *err)
 { FAN_FORWARD(step, w, err) }
+static bool fan_reads_state(void *self, uint64_t step)
+{
+    dt_output_fan *fan = self;
+    for (int k = 0; k < fan->count; k++) {
+        const dt_output *o = fan->outputs[k];
+        if (o->step && (!o->reads_state || o->reads_state(o->self, step))) return true;
+    }
+    return false;
+}
 static int fan_kpi(void *self, const dt_world *w, const char *const *names, const double *values, int count,
                    dt_error *err)
 { FAN_FORWARD(kpi, w, names, values, count, err) }
@@ -159,7 +193,8 @@ dt_output dt_output_fan_make(dt_output_fan *fan)
     bool snapshots = false;
     for (int k = 0; k < fan->count && !stride; k++) stride = fan->outputs[k]->hash_stride;
     for (int k = 0; k < fan->count; k++) snapshots |= fan->outputs[k]->snapshot != NULL;
-    return (dt_output){.self = fan, .hash_stride = stride, .begin = fan_begin, .step = fan_step, .kpi = fan_kpi,
+    return (dt_output){.self = fan, .hash_stride = stride, .begin = fan_begin, .step = fan_step,
+                       .reads_state = fan_reads_state, .kpi = fan_kpi,
                        .final_kpi = fan_final_kpi, .event = fan_event, .end = fan_end,
                        .snapshot = snapshots ? fan_snapshot : NULL};
 }

@@ -47,12 +47,18 @@ int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_st
     return take_checkpoint(rv, world, err);
 }
 
+bool dt_run_validity_reads(const dt_run_validity *rv, uint64_t step)
+{
+    return dt_validity_due(&rv->checks, step);
+}
+
 int dt_run_validity_after_step(dt_run_validity *rv, dt_world *world, dt_output *out, dt_error *err)
 {
+    if (!dt_run_validity_reads(rv, world->step)) return 0;
+    if (dt_world_require_state(world, "the validity checks", err)) return -1;
     dt_validity_finding found[DT_CHECK_COUNT];
     int count = dt_validity_check(&rv->checks, world, found);
     if (report(rv, world, out, found, count, err)) return -1;
-    if (!dt_validity_due(&rv->checks, world->step)) return 0;
     rv->good_step = world->step;
     if (world->step - rv->checkpoint_step >= DT_VALIDITY_CHECKPOINT_EVERY)
         return take_checkpoint(rv, world, err);

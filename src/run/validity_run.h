@@ -44,6 +44,10 @@ typedef struct dt_run_validity {
 int dt_run_validity_start(dt_run_validity *rv, dt_world *world, uint64_t last_step, dt_output *out,
                           dt_error *err);
 
+/* Whether dt_run_validity_after_step reads the world's state after
+** `step`: the checks and checkpoints of a due step. */
+bool dt_run_validity_reads(const dt_run_validity *rv, uint64_t step);
+
 /* After a successful dt_world_step: the checks, their events, and a
 ** checkpoint when one is due. Returns -1 with err (DT_ERR_NUMERIC) when the
 ** run must stop. */

@@ -232,9 +232,7 @@ static int begin(void *self, const dt_run_identity *id, const dt_world *world, d
 static int write_hash(dt_trace_output *t, const dt_world *world, dt_error *err)
 {
     dt_state_hash h;
-    if (dt_state_hash_compute(world, &h))
-        return dt_fail(err, DT_ERR_INTERNAL, "hashing step %llu: out of memory",
-                       (unsigned long long)world->step);
+    if (dt_state_hash_of_step(world, &h, err)) return -1;
     int rc = write_row(t, ST_STEP, "recording a step hash", err, "iuduuuuuu", t->run, h.step,
                        dt_world_time(world), h.state, h.group[0], h.group[1], h.group[2],
                        h.group[3], h.group[4]);
@@ -280,6 +278,13 @@ static int step(void *self, const dt_world *world, dt_error *err)
     return 0;
 }
 
+/* The step callback reads the state beyond its hash only for a snapshot. */
+static bool reads_state(void *self, uint64_t step)
+{
+    const dt_trace_output *t = self;
+    return t->options.snapshots && step % t->snapshot_every == 0;
+}
+
 static int kpi(void *self, const dt_world *world, const char *const *names, const double *values,
                int count, dt_error *err)
 {
@@ -307,9 +312,12 @@ static int end(void *self, const dt_world *world, const char *status, dt_error *
                                   t->store.path);
     bool failed_run = strncmp(status, "failed", 6) == 0;
     /* The final state is always recorded; a failed run's final state is not
-    ** worth resuming from, so it gets no snapshot. */
+    ** worth resuming from, so it gets no snapshot. A failed MPI run may
+    ** have stopped after a step whose state stayed on its ranks (and the
+    ** ranks are now part-way through the next): its last hash is the last
+    ** recorded. */
     if (t->options.hashes && (!t->have_hash || t->last_hash != world->step) &&
-        write_hash(t, world, err))
+        (!failed_run || dt_state_hash_available(world)) && write_hash(t, world, err))
         return -1;
     if (t->options.snapshots && !failed_run &&
         (!t->have_snapshot || t->last_snapshot != world->step) && write_snapshot(t, world, err))
@@ -424,7 +432,8 @@ static int snapshot(void *self, const dt_world *world, dt_error *err)
 dt_output dt_trace_output_make(dt_trace_output *trace)
 {
     uint64_t stride = trace->options.hashes ? trace->options.hash_stride : 0;
-    return (dt_output){.self = trace, .hash_stride = stride, .begin = begin, .step = step, .kpi = kpi, .final_kpi = final_kpi,
+    return (dt_output){.self = trace, .hash_stride = stride, .begin = begin, .step = step,
+                       .reads_state = reads_state, .kpi = kpi, .final_kpi = final_kpi,
                        .event = event, .end = end,
                        .snapshot = trace->options.snapshots ? snapshot : NULL};
 }
