@@ -15,9 +15,9 @@ foreach t : ['scene', 'scene_overrides', 'scene_generate']
   test(t, exe, suite : 'unit', env : test_env,
     workdir : meson.current_source_dir())
 endforeach
-# trace: the state hash, the run loop's step needs, snapshots, the SQLite
-# store, replay/resume, kill tests
-foreach t : ['build_identity', 'state_hash', 'step_needs', 'trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
+# trace: the state hash and its blocks' pieces (an MPI run's), the run loop's
+# step needs, snapshots, the SQLite store, replay/resume, kill tests
+foreach t : ['build_identity', 'state_hash', 'hash_pieces', 'step_needs', 'trace_snapshot', 'trace_store', 'trace_replay', 'trace_kill']
   exe = executable('test_' + t, files('test_' + t + '.c'), dependencies : [fixtures_dep])
   test(t, exe, suite : 'unit', env : test_env, timeout : 600)
 endforeach
