@@ -420,6 +420,7 @@ static int exchange(dt_domain *d, dt_error *err)
     }
     if (cut_slabs(d, (const double *)d->rows[0].data, n0, err)) goto done;
     d->volume.exchanges++;
+    d->ownership++;
 
     /* 1. each owned particle to its owner */
     mark = calloc((size_t)(n0 + 1) * (size_t)P, 1);
@@ -667,15 +668,12 @@ int dt_domain_gather(dt_domain *d, dt_world *whole, dt_error *err)
             dt_bytes_reserve(&d->records[1], (size_t)got_bytes + 1))
             rc = -1;  /* the collectives still run: every rank calls them */
     }
+    d->volume.gathers++;
     if (d->rank != 0) d->volume.gather_bytes += (uint64_t)(n * ROW) * sizeof(double) + d->records[0].size;
     MPI_Gatherv(d->rows[0].data, n * ROW, MPI_DOUBLE, rc ? NULL : d->rows[1].data, row_counts, row_displs,
                 MPI_DOUBLE, 0, d->comm);
     MPI_Gatherv(d->records[0].data, mine[1], MPI_BYTE, rc ? NULL : d->records[1].data, rec_counts, rec_displs,
                 MPI_BYTE, 0, d->comm);
-    uint64_t stats[3] = {d->world->stats.neighbour_builds, d->world->stats.normal_clamps,
-                         d->world->stats.coulomb_slides};
-    uint64_t summed[3] = {0, 0, 0};
-    MPI_Reduce(stats, summed, 3, MPI_UINT64_T, MPI_SUM, 0, d->comm);
     free(plan);
     if (d->rank != 0) return 0;
     if (rc) return dt_fail(err, DT_ERR_INTERNAL, "MPI: out of memory gathering the state");
@@ -709,12 +707,5 @@ int dt_domain_gather(dt_domain *d, dt_world *whole, dt_error *err)
     free(recs);
     free(bytes);
     if (rc) return dt_fail(err, DT_ERR_INTERNAL, "MPI: out of memory for the gathered contacts");
-    whole->step = d->world->step;
-    for (int k = 0; k < whole->wall_count; k++) {
-        memcpy(whole->walls[k].point, d->world->walls[k].point, sizeof whole->walls[k].point);
-        memcpy(whole->walls[k].velocity, d->world->walls[k].velocity, sizeof whole->walls[k].velocity);
-    }
-    memcpy(whole->gravity, d->world->gravity, sizeof whole->gravity);
-    whole->stats = (dt_world_stats){summed[0], summed[1], summed[2]};
     return 0;
 }

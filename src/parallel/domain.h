@@ -40,7 +40,13 @@ typedef struct dt_domain_volume {
     uint64_t migrated;           /* particles sent to a new owner, all exchanges */
     uint64_t borders;            /* particles sent as new ghosts, all exchanges */
     uint64_t exchange_bytes;     /* bytes of both, contact records included */
-    uint64_t gather_bytes;       /* bytes sent to rank 0 for the outputs */
+    uint64_t gathers;            /* steps whose whole state went to rank 0 */
+    uint64_t gather_bytes;       /* bytes of it sent to rank 0 */
+    uint64_t hashes;             /* steps hashed on the ranks (block_hash.h) */
+    uint64_t digest_bytes;       /* block digests sent to rank 0 */
+    uint64_t piece_bytes;        /* pieces of cut hash blocks sent to their holders */
+    uint64_t piece_bytes_to_0;   /* those of them sent to rank 0 */
+    uint64_t whole_blocks;       /* hash blocks digested from one rank's piece, all hashed steps */
 } dt_domain_volume;
 
 typedef struct dt_domain {
@@ -51,6 +57,7 @@ typedef struct dt_domain {
     int32_t *gid;                /* [capacity]: global id of local particle k (increasing) */
     uint8_t *owned;              /* [capacity]: 1 for an owned particle, 0 for a ghost */
     double halo;                 /* m: the halo's width along x, and the columns' */
+    uint64_t ownership;          /* exchanges so far: who owns which particle changes only there */
     /* the slabs of the last exchange: rank r owns columns [cut[r], cut[r+1]) */
     double x0, column;
     int columns;
@@ -74,7 +81,8 @@ void dt_domain_free(dt_domain *d);
 
 /* After a step: every rank sends its owned particles (and their live
 ** contacts) to rank 0, which puts them into `whole` (NULL on the other
-** ranks): the state a serial world would have. */
+** ranks): the particles and contacts a serial world would have (the
+** caller brings its step, walls and statistics: session.c). */
 int dt_domain_gather(dt_domain *d, dt_world *whole, dt_error *err);
 
 #endif

@@ -7,9 +7,10 @@
 ** mpirun, the ranks' protocol (rank 0 runs the ordinary run loop and its
 ** outputs, the others follow its commands), the domain decomposition
 ** (domain.c: slab cuts from particle counts per column, migration, ghost
-** layers and their contact history) and the gather of the whole state to
-** rank 0 at every step, where the trace, the KPIs and the snapshots read it
-** as they read a serial world. Without MPI in the build (meson option
+** layers and their contact history), the state hash computed where the
+** state is (block_hash.c), and the gather of the whole state to rank 0
+** after the steps whose outputs read it, where the trace, the KPIs and the
+** snapshots read it as they read a serial world. Without MPI in the build (meson option
 ** `mpi`) serial.c stands in: dt_parallel_active() is false and nothing
 ** else is called.
 **
@@ -57,10 +58,10 @@ void dt_parallel_finish(void);
 ** halo and migration volumes; stop_after_step as the run loop's. */
 typedef struct dt_parallel_run dt_parallel_run;
 dt_parallel_run *dt_parallel_run_new(const dt_output *out, uint64_t stop_after_step, bool quiet);
-/* One step of `world` (the run loop's, whole on rank 0): the ranks step
-** their parts, then the state is gathered into it, whatever `needs` (what
-** the outputs read after the step, DT_STEP_NEEDS_* of demtrace/run.h)
-** says. */
+/* One step of `world` (the run loop's, on rank 0): the ranks step their
+** parts, then bring into it what `needs` says the outputs read after the
+** step (DT_STEP_NEEDS_*, demtrace/run.h): the whole state gathered, or
+** only the state hash; its step, walls and statistics always. */
 int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *err);
 /* The run is over (completed, stopped or failed): the followers drop
 ** their parts. Frees the run. */

@@ -7,15 +7,21 @@
 ** of an uncompressed snapshot), so that every rank starts from the same
 ** bits whether the run starts at step 0 or resumes from a snapshot taken
 ** on any number of ranks; each rank then takes its part (domain.c). Every
-** step is one broadcast command ("step"), the step on every rank, a status
-** reduction (a rank that failed stops the run on all of them, and rank 0
-** names it) and the gather of the state to rank 0, whose world the run
-** loop's outputs then read.
+** step is one broadcast command ("step", with what the run loop needs of
+** it: DT_STEP_NEEDS_*), the step on every rank, a status reduction (a rank
+** that failed stops the run on all of them, and rank 0 names it), the
+** statistics summed, and then what the step needs: the whole state
+** gathered into rank 0's world, whose outputs then read it as they read a
+** serial world; or only the state hash, computed where the state is
+** (block_hash.h); or nothing. Rank 0's world carries its step, walls and
+** statistics at every step, and says when its particles are an earlier
+** step's (world_impl.h, state_elsewhere).
 */
 #include "parallel/parallel.h"
 
 #include "engine/world_impl.h"
 #include "integrators/integrator.h"
+#include "parallel/block_hash.h"
 #include "parallel/domain.h"
 #include "trace/snapshot.h"
 
@@ -65,15 +71,17 @@ int dt_parallel_init(int *argc, char ***argv, dt_error *err)
     return 0;
 }
 
-static void broadcast_command(int command)
+/* A command and, for a step, what the run loop needs of it. */
+static void broadcast_command(int command, unsigned needs)
 {
-    MPI_Bcast(&command, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    int words[2] = {command, (int)needs};
+    MPI_Bcast(words, 2, MPI_INT, 0, MPI_COMM_WORLD);
 }
 
 void dt_parallel_finish(void)
 {
     if (!active) return;
-    if (rank == 0) broadcast_command(COMMAND_QUIT);
+    if (rank == 0) broadcast_command(COMMAND_QUIT, 0);
     MPI_Finalize();
     active = false;
 }
@@ -84,6 +92,7 @@ typedef struct part {
     bool own_scene;
     dt_world *local;
     dt_domain domain;
+    dt_hash_plan hash;
     bool started;
 } part;
 
@@ -97,6 +106,7 @@ typedef struct run_header {
 static void free_part(part *p)
 {
     if (p->started) dt_domain_free(&p->domain);
+    dt_hash_plan_free(&p->hash);
     dt_world_destroy(p->local);
     if (p->own_scene) dt_scene_free(&p->scene);
     memset(p, 0, sizeof *p);
@@ -135,37 +145,84 @@ static int failed_rank(int rc, dt_error *err)
     return worst[1];
 }
 
-/* The ranks' volumes, summed, as one line (rank 0), after `steps` steps. */
+/* The ranks' volumes, summed, as one line (rank 0). What rank 0 receives
+** for the outputs: the whole state after the steps that read it; after
+** the others that are hashed, the digests and the pieces of the cut blocks
+** it holds. */
 static void volume_line(const dt_domain *d, char *line, size_t room)
 {
-    uint64_t mine[7] = {d->volume.steps, d->volume.ghosts_sent, d->volume.exchanges, d->volume.migrated,
-                        d->volume.borders, d->volume.exchange_bytes, d->volume.gather_bytes};
-    uint64_t sum[7];
-    MPI_Reduce(mine, sum, 7, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+    const dt_domain_volume *v = &d->volume;
+    uint64_t mine[8] = {v->ghosts_sent, v->migrated, v->borders, v->exchange_bytes, v->gather_bytes,
+                        v->digest_bytes + v->piece_bytes_to_0, v->piece_bytes, v->whole_blocks};
+    uint64_t sum[8];
+    MPI_Reduce(mine, sum, 8, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
     if (rank != 0) return;
-    double steps = d->volume.steps ? (double)d->volume.steps : 1.0;   /* rank 0's: every rank steps as often */
-    double exchanges = d->volume.exchanges ? (double)d->volume.exchanges : 1.0;
+    /* rank 0's counts of what every rank does as often */
+    double steps = v->steps ? (double)v->steps : 1.0, exchanges = v->exchanges ? (double)v->exchanges : 1.0;
+    double gathers = v->gathers ? (double)v->gathers : 1.0, hashes = v->hashes ? (double)v->hashes : 1.0;
+    int blocks = dt_hash_block_count(d->capacity);
     snprintf(line, room,
              "%d ranks, slabs along x: per step %.1f ghosts refreshed (%.1f kB); %llu exchanges (one every %.1f "
              "steps) moving %.1f particles to new owners and %.1f into halos each (%.1f kB with their contacts); "
-             "%.1f kB a step gathered to rank 0 for the outputs",
-             size, (double)sum[1] / steps, (double)sum[1] * 9 * 8 / steps / 1e3, (unsigned long long)d->volume.exchanges,
-             steps / exchanges, (double)sum[3] / exchanges, (double)sum[4] / exchanges,
-             (double)sum[5] / exchanges / 1e3, (double)sum[6] / steps / 1e3);
+             "%.1f kB a step gathered to rank 0 for the outputs: the whole state after %llu steps (%.1f kB each); "
+             "after %llu hashed on the ranks, the digests and the cut blocks' pieces it holds (%.2f kB each); "
+             "%.1f of the %d hash blocks cut by a rank boundary, %.1f kB of their pieces a hashed step to their holders",
+             size, (double)sum[0] / steps, (double)sum[0] * 9 * 8 / steps / 1e3, (unsigned long long)v->exchanges,
+             steps / exchanges, (double)sum[1] / exchanges, (double)sum[2] / exchanges,
+             (double)sum[3] / exchanges / 1e3, (double)(sum[4] + sum[5]) / steps / 1e3,
+             (unsigned long long)v->gathers, (double)sum[4] / gathers / 1e3, (unsigned long long)v->hashes,
+             (double)sum[5] / hashes / 1e3, blocks - (double)sum[7] / hashes, blocks, (double)sum[6] / hashes / 1e3);
 }
 
-/* One step on every rank, then the gather. 0 when all went well; -1 with
-** err otherwise: on rank 0 naming the rank that failed, on a follower
-** (*own set) its own failure. */
-static int step_part(part *p, dt_world *whole, bool last, char *volume, size_t room, bool *own, dt_error *err)
+/* The statistics summed over the ranks into rank 0's world (NULL
+** elsewhere), at every step: three integers, which the trace's end reads
+** whichever step the run ends on. */
+static void sum_statistics(const part *p, dt_world *whole)
+{
+    const dt_world_stats *s = &p->local->stats;
+    uint64_t mine[3] = {s->neighbour_builds, s->normal_clamps, s->coulomb_slides}, summed[3] = {0, 0, 0};
+    MPI_Reduce(mine, summed, 3, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+    if (whole) whole->stats = (dt_world_stats){summed[0], summed[1], summed[2]};
+}
+
+/* Rank 0's world after a step whose needs were met: its step, walls and
+** gravity from rank 0's part (every rank has them), and whether its
+** particles and contacts are this step's or stayed on the ranks, with
+** the hash the ranks computed of them. */
+static void follow_part(dt_world *whole, const dt_world *local, unsigned needs, const dt_state_hash *hash)
+{
+    whole->step = local->step;
+    for (int k = 0; k < whole->wall_count; k++) {
+        memcpy(whole->walls[k].point, local->walls[k].point, sizeof whole->walls[k].point);
+        memcpy(whole->walls[k].velocity, local->walls[k].velocity, sizeof whole->walls[k].velocity);
+    }
+    memcpy(whole->gravity, local->gravity, sizeof whole->gravity);
+    whole->state_elsewhere = !(needs & DT_STEP_NEEDS_STATE);
+    whole->has_remote_hash = whole->state_elsewhere && (needs & DT_STEP_NEEDS_HASH);
+    if (!whole->has_remote_hash) return;
+    whole->remote_hash = (dt_remote_hash){.step = hash->step, .state = hash->state};
+    memcpy(whole->remote_hash.group, hash->group, sizeof hash->group);
+}
+
+/* One step on every rank, then what it needs (DT_STEP_NEEDS_*) into rank
+** 0's world (`whole`, NULL on the other ranks). 0 when all went well; -1
+** with err otherwise: on rank 0 naming the rank that failed, on a
+** follower (*own set) its own failure. */
+static int step_part(part *p, dt_world *whole, unsigned needs, bool last, char *volume, size_t room, bool *own,
+                     dt_error *err)
 {
     int rc = dt_world_step(p->local, err);
     *own = rc != 0;
     if (failed_rank(rc, err) >= 0) return -1;
-    /* only rank 0 can fail here (out of memory); the followers go on to
-    ** the next command, which will end the run */
-    if (dt_domain_gather(&p->domain, whole, err)) return -1;
+    sum_statistics(p, whole);
+    dt_state_hash hash = {0};
+    if (needs & DT_STEP_NEEDS_STATE) rc = dt_domain_gather(&p->domain, whole, err);
+    else if (needs & DT_STEP_NEEDS_HASH) rc = dt_domain_hash(&p->domain, &p->hash, &hash, err);
+    *own = rc != 0;
+    /* a collective: every rank calls it, whatever the step's outcome */
     if (last) volume_line(&p->domain, volume, room);
+    if (rc || !whole) return rc;
+    follow_part(whole, p->local, needs, &hash);
     return 0;
 }
 
@@ -173,8 +230,10 @@ int dt_parallel_follow(void)
 {
     part p = {0};
     for (;;) {
-        int command;
-        MPI_Bcast(&command, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        int words[2];
+        MPI_Bcast(words, 2, MPI_INT, 0, MPI_COMM_WORLD);
+        int command = words[0];
+        unsigned needs = (unsigned)words[1];
         dt_error err = {0};
         char volume[1];
         switch (command) {
@@ -212,7 +271,7 @@ int dt_parallel_follow(void)
         case COMMAND_STEP:
         case COMMAND_LAST_STEP: {
             bool own = false;
-            if (step_part(&p, NULL, command == COMMAND_LAST_STEP, volume, sizeof volume, &own, &err) && own)
+            if (step_part(&p, NULL, needs, command == COMMAND_LAST_STEP, volume, sizeof volume, &own, &err) && own)
                 fprintf(stderr, "demtrace: rank %d: %s\n", rank, err.message);
             break;
         }
@@ -265,7 +324,7 @@ static int start_run(dt_parallel_run *run, dt_world *whole, dt_error *err)
     run_header h = {.text_size = (int64_t)strlen(text), .source_size = (int64_t)strlen(scene->source_path),
                     .snapshot_size = (int64_t)buffers.raw.size, .threads = whole->options.threads,
                     .nondeterministic = whole->options.nondeterministic, .eval_step = eval_step};
-    broadcast_command(COMMAND_RUN);
+    broadcast_command(COMMAND_RUN, 0);
     MPI_Bcast(&h, (int)sizeof h, MPI_BYTE, 0, MPI_COMM_WORLD);
     MPI_Bcast((void *)text, (int)h.text_size, MPI_CHAR, 0, MPI_COMM_WORLD);
     MPI_Bcast((void *)scene->source_path, (int)h.source_size, MPI_CHAR, 0, MPI_COMM_WORLD);
@@ -289,7 +348,8 @@ static int start_run(dt_parallel_run *run, dt_world *whole, dt_error *err)
     if (run->out && run->out->event) {
         char message[256];
         snprintf(message, sizeof message, "%d MPI ranks x %d threads, slab decomposition along x; the state "
-                 "gathered to rank 0 at every step", size, whole->options.threads);
+                 "hashed on the ranks, gathered to rank 0 only after the steps whose outputs read it", size,
+                 whole->options.threads);
         if (run->out->event(run->out->self, whole, "parallel", message, err)) return -1;
     }
     return 0;
@@ -297,14 +357,13 @@ static int start_run(dt_parallel_run *run, dt_world *whole, dt_error *err)
 
 int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *err)
 {
-    (void)needs;  /* the whole state is gathered after every step */
     dt_parallel_run *run = context;
     if (!run->part.started && start_run(run, world, err)) return -1;
     bool last = world->step + 1 >= run->last_step;
-    broadcast_command(last ? COMMAND_LAST_STEP : COMMAND_STEP);
+    broadcast_command(last ? COMMAND_LAST_STEP : COMMAND_STEP, needs);
     char volume[1024] = "";
     bool own;
-    if (step_part(&run->part, world, last, volume, sizeof volume, &own, err)) return -1;
+    if (step_part(&run->part, world, needs, last, volume, sizeof volume, &own, err)) return -1;
     if (last && volume[0]) {
         /* an event (which the summary prints too), or a line of its own */
         if (run->out && run->out->event)
@@ -317,7 +376,7 @@ int dt_parallel_step(void *context, dt_world *world, unsigned needs, dt_error *e
 void dt_parallel_run_end(dt_parallel_run *run)
 {
     if (!run) return;
-    if (run->part.started) broadcast_command(COMMAND_END);
+    if (run->part.started) broadcast_command(COMMAND_END, 0);
     free_part(&run->part);
     free(run);
 }

@@ -4,10 +4,16 @@ hash at every step, on the reduced draw-down while it pours (contacts,
 walls, particles crossing slabs, slabs moving with the counts), in its flow
 after the slides open (resumed from the golden's snapshot at 0.8 s) and on
 an EEPA bed; a run written on 3 ranks resumes on 2 with the same bits; a
-rank killed mid-run leaves a trace that resumes, bit-identical. Skips with
-a line saying so when the build has no MPI or mpirun is missing."""
+rank killed mid-run leaves a trace that resumes, bit-identical. The steps
+whose outputs need only the state hash move only the hash blocks' digests
+to rank 0 (and the pieces of the blocks a slab boundary cuts to the rank
+that digests them), with the serial bits whether the blocks are cut into
+interleaved ids, held whole, or scattered. Skips with a line saying so
+when the build has no MPI or mpirun is missing."""
 import json
 import os
+import random
+import re
 import shutil
 import signal
 import sqlite3
@@ -104,6 +110,115 @@ def test_eepa_bed_on_2_and_3_ranks_equals_serial(tmp):
         mpirun(ranks, "run", bed, "--trace", trace, "--quiet")
         n = assert_same_hashes(serial, trace, f"EEPA bed on {ranks} ranks")
     report(f"{n} steps of a 700-grain EEPA bed (up to {contacts:.0f} contacts) equal on 2 and 3 ranks")
+
+
+VOLUME = re.compile(r"([\d.]+) kB a step gathered to rank 0 for the outputs: the whole state after (\d+) steps "
+                    r"\(([\d.]+) kB each\); after (\d+) hashed on the ranks, the digests and the cut blocks' pieces "
+                    r"it holds \(([\d.]+) kB each\); ([\d.]+) of the (\d+) hash blocks cut by a rank boundary")
+
+
+def gathered(trace):
+    """The run's parallel_volume event, read: kB a step to rank 0, whole-state
+    steps, kB each, hashed-only steps, kB each, blocks cut, blocks."""
+    (message,), = rows(trace, "SELECT message FROM events WHERE kind = 'parallel_volume'")
+    m = VOLUME.search(message)
+    assert m, message
+    a_step, gathers, whole_kb, hashed, hashed_kb, cut, blocks = m.groups()
+    return dict(a_step=float(a_step), gathers=int(gathers), whole_kb=float(whole_kb), hashed=int(hashed),
+                hashed_kb=float(hashed_kb), cut=float(cut), blocks=int(blocks), message=message)
+
+
+def test_hash_only_steps_move_digests_with_the_serial_bits(tmp):
+    need_mpi()
+    steps, kpi_every, validity_every, snapshot_every = 2000, 70, 50, 300
+    with open(scene("D-drawdown-reduced.json")) as f:
+        drawdown = json.load(f)
+    drawdown["validity"] = {"every": validity_every}
+    drawdown["output"]["kpi_every"] = kpi_every
+    path = os.path.join(tmp, "drawdown.json")
+    with open(path, "w") as f:
+        json.dump(drawdown, f)
+    args = ("run", path, "--set", f"duration={steps * 2e-5!r}", "--hash-stride", "1", "--snapshot-every",
+            str(snapshot_every), "--quiet", "--trace")
+    serial = os.path.join(tmp, "serial.db")
+    run(*args, serial)
+    trace = os.path.join(tmp, "r2.db")
+    mpirun(2, *args, trace)
+    n = assert_same_hashes(serial, trace, "2 ranks, most steps hashed on the ranks")
+    kpis = "SELECT step, name, value FROM kpi_series ORDER BY step, name"
+    assert rows(trace, kpis) == rows(serial, kpis), "the KPI samples differ from the serial run's"
+    snapshots = "SELECT step FROM snapshots ORDER BY step"
+    assert rows(trace, snapshots) == rows(serial, snapshots)
+    # the snapshot at 900 is the gathered state of a step no validity check or KPI reads
+    _, out, _ = run("replay", trace, "--from", "900", "--to", "1200")
+    assert "301 hashes verified" in out, out
+    v = gathered(trace)
+    needing = sum(1 for s in range(1, steps + 1)
+                  if s % kpi_every == 0 or s % validity_every == 0 or s % snapshot_every == 0 or s == steps)
+    assert v["gathers"] == needing and v["hashed"] == steps - needing, (needing, v["message"])
+    # the reduced draw-down's ids are generated layer by layer, so both of its
+    # blocks span the bed's width and the slab boundary cuts them
+    assert v["blocks"] == 2 and v["cut"] == 2.0, v["message"]
+    # rank 0 receives the digests of the block rank 1 holds: 2 x 4 x 8 bytes
+    assert v["hashed_kb"] <= 0.07, v["message"]
+    assert v["a_step"] < 0.1 * v["whole_kb"], v["message"]
+    report(f"{n} hashes, the KPI samples and snapshots of the serial run on 2 ranks; the whole state gathered after "
+           f"{v['gathers']} of {steps} steps ({v['whole_kb']:.1f} kB each), {v['hashed_kb']:.2f} kB after the "
+           f"others: {v['a_step']:.1f} kB a step to rank 0")
+
+
+def lattice_bed(name, order):
+    """3,000 spheres of 1 mm on a jittered lattice 30 cm long in x, flying
+    at random into each other and onto the floor of a long box; `order`
+    numbers them: "x" by x (the id blocks are slices of the bed along x),
+    "scattered" at random (every block spans the bed)."""
+    rng = random.Random(7)
+    particles = []
+    for i in range(150):
+        for j in range(5):
+            for k in range(4):
+                position = [0.002 + 0.0022 * i + rng.uniform(-1e-4, 1e-4), 0.002 + 0.0022 * j,
+                            0.0012 + 0.0022 * k + rng.uniform(-1e-4, 1e-4)]
+                velocity = [rng.uniform(-0.5, 0.5) for _ in range(3)]
+                particles.append({"material": "grain", "radius": 0.001, "position": position, "velocity": velocity})
+    if order == "scattered":
+        rng.shuffle(particles)
+    return {
+        "name": name, "time_step": 5e-6, "duration": 0.005, "seed": 5, "integrator": "velocity_verlet",
+        "gravity": [0, 0, -9.81],
+        "materials": {"grain": {"shear_modulus": 1e7, "poisson": 0.25, "density": 2500}},
+        "interactions": [{"materials": ["grain", "grain"], "model": "hertz_mindlin", "restitution": 0.3,
+                          "friction": 0.4, "rolling_friction": 0.05}],
+        "particles": particles,
+        "walls": [{"name": n, "type": "plane", "point": p, "normal": v} for n, p, v in (
+            ("floor", [0, 0, 0], [0, 0, 1]), ("x0", [0, 0, 0], [1, 0, 0]), ("x1", [0.333, 0, 0], [-1, 0, 0]),
+            ("y0", [0, 0, 0], [0, 1, 0]), ("y1", [0, 0.0122, 0], [0, -1, 0]))],
+        "output": {"kpi_every": 100, "kpis": ["contact_count"]},
+    }
+
+
+def test_blocks_whole_cut_and_scattered_equal_serial(tmp):
+    need_mpi()
+    found = []
+    # ids by x: the slab boundaries at 1/2 (2 ranks) cut block 1 of [0, 1024),
+    # [1024, 2048), [2048, 3000), those at 1/3 and 2/3 (3 ranks) blocks 0 and
+    # 1; scattered ids: every boundary cuts every block
+    for order, ranks, cut in (("x", 2, 1.0), ("x", 3, 2.0), ("scattered", 2, 3.0)):
+        bed = os.path.join(tmp, f"{order}.json")
+        with open(bed, "w") as f:
+            json.dump(lattice_bed(f"lattice-{order}", order), f)
+        serial = os.path.join(tmp, f"{order}-serial.db")
+        if not os.path.exists(serial):
+            run("run", bed, "--trace", serial, "--quiet")
+            contacts = rows(serial, "SELECT max(value) FROM kpi_series WHERE name = 'contact_count'")[0][0]
+            assert contacts > 300, f"{order}: {contacts} contacts"
+        trace = os.path.join(tmp, f"{order}-r{ranks}.db")
+        mpirun(ranks, "run", bed, "--trace", trace, "--quiet")
+        n = assert_same_hashes(serial, trace, f"ids ordered {order} on {ranks} ranks")
+        v = gathered(trace)
+        assert v["blocks"] == 3 and v["cut"] == cut, v["message"]
+        found.append(f"{order} on {ranks} ranks: {v['cut']:g} of 3 blocks cut")
+    report(f"3,000 spheres, every step's hash the serial run's with ids {'; '.join(found)}")
 
 
 def truncated_copy(source, path, step, duration=None):
