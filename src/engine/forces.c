@@ -214,10 +214,13 @@ __attribute__((always_inline)) static inline void evaluate_batch(const dt_world 
     double *spring = list->spring, *moment = list->rolling;
     double *overlap = list->overlap, *fn_elastic = list->fn_elastic, *fn_total = list->fn_total;
     double slides = out->slides, clamps = out->clamps;
+    const uint8_t *counted = world->counted;
+    const int32_t *first = list->i;
     for (int l = 0; l < b->count; l++) {
         int k = b->contact[l];
-        slides += b->slides[l];
-        clamps += b->clamps[l];
+        double counts = counted ? (double)counted[first[k]] : 1.0;
+        slides += counts * b->slides[l];
+        clamps += counts * b->clamps[l];
         double *s = &spring[3 * k];
         s[0] = b->sx[l]; s[1] = b->sy[l]; s[2] = b->sz[l];
         if (rolling) {

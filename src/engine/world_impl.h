@@ -139,6 +139,11 @@ struct dt_world {
     ** eval_step: the step whose time the forces are evaluated at. */
     int (*exchange)(void *context, dt_world *world, uint64_t eval_step, dt_error *err);
     void *exchange_context;
+    /* [particle count]: the particles whose contacts as particle i count
+    ** in the statistics; NULL: all. An MPI run's rank sets its owned
+    ** particles, so that a contact that two ranks evaluate (across a slab
+    ** boundary, or between two ghosts) counts once, on the owner of i. */
+    const uint8_t *counted;
 
     /* An MPI run's rank 0 (src/parallel/session.c) gathers the ranks'
     ** particles and contacts into this world only after the steps whose

@@ -616,6 +616,7 @@ int dt_domain_start(dt_domain *d, MPI_Comm comm, dt_world *world, uint64_t eval_
     }
     world->exchange = exchange_stage;
     world->exchange_context = d;
+    world->counted = d->owned;
     if (exchange(d, err)) return -1;
     /* what the run moves, not the first partition of the whole bed */
     memset(&d->volume, 0, sizeof d->volume);
@@ -627,6 +628,7 @@ void dt_domain_free(dt_domain *d)
     if (d->world) {
         d->world->exchange = NULL;
         d->world->exchange_context = NULL;
+        d->world->counted = NULL;
     }
     free(d->gid);
     free(d->owned);

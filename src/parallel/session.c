@@ -119,7 +119,12 @@ static int start_part(part *p, const dt_scene *scene, const dt_run_options *opti
     p->local = dt_world_create(scene, options, err);
     if (!p->local) return -1;
     if (dt_world_restore_raw_snapshot(p->local, snapshot, snapshot_size, err)) return -1;
+    dt_world_stats restored = p->local->stats;
     if (dt_domain_start(&p->domain, MPI_COMM_WORLD, p->local, eval_step, err)) return -1;
+    /* the partition's lists are no build of the run, and the counts so
+    ** far (the snapshot's) are rank 0's alone: the others count from 0,
+    ** so that the sums add what the run adds (sum_statistics) */
+    p->local->stats = rank == 0 ? restored : (dt_world_stats){0};
     p->started = true;
     return 0;
 }
@@ -174,13 +179,17 @@ static void volume_line(const dt_domain *d, char *line, size_t room)
              (double)sum[5] / hashes / 1e3, blocks - (double)sum[7] / hashes, blocks, (double)sum[6] / hashes / 1e3);
 }
 
-/* The statistics summed over the ranks into rank 0's world (NULL
-** elsewhere), at every step: three integers, which the trace's end reads
-** whichever step the run ends on. */
+/* The statistics of the ranks into rank 0's world (NULL elsewhere), at
+** every step: three integers, which the trace's end reads whichever step
+** the run ends on. Every rank rebuilds its lists at every build (the
+** decision is global), so the builds are rank 0's; each contact's clamps
+** and slides count on the owner of its particle i alone (world_impl.h,
+** counted), so their sums are the serial run's. */
 static void sum_statistics(const part *p, dt_world *whole)
 {
     const dt_world_stats *s = &p->local->stats;
-    uint64_t mine[3] = {s->neighbour_builds, s->normal_clamps, s->coulomb_slides}, summed[3] = {0, 0, 0};
+    uint64_t mine[3] = {rank == 0 ? s->neighbour_builds : 0, s->normal_clamps, s->coulomb_slides};
+    uint64_t summed[3] = {0, 0, 0};
     MPI_Reduce(mine, summed, 3, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
     if (whole) whole->stats = (dt_world_stats){summed[0], summed[1], summed[2]};
 }

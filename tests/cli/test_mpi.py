@@ -1,6 +1,7 @@
 """MPI runs (src/parallel/, docs/scaling.md): the same scene under mpirun on
 1, 2, 3 and 4 ranks (and 2 ranks x 2 threads) has the serial run's state
-hash at every step, on the reduced draw-down while it pours (contacts,
+hash at every step and its statistics (neighbour builds, clamps, Coulomb
+slides, the bytes of its snapshots), on the reduced draw-down while it pours (contacts,
 walls, particles crossing slabs, slabs moving with the counts), in its flow
 after the slides open (resumed from the golden's snapshot at 0.8 s) and on
 an EEPA bed; a run written on 3 ranks resumes on 2 with the same bits; a
@@ -69,6 +70,13 @@ def assert_same_hashes(serial, other, what):
     return len(a)
 
 
+def stats(path, snapshots=True):
+    """The run's statistics; without the bytes of snapshots written, which a
+    resumed run counts from its resumption."""
+    return rows(path, "SELECT name, value FROM stats WHERE ?1 OR name != 'snapshot_bytes_written' ORDER BY name",
+                snapshots)
+
+
 def drawdown_args(trace, steps=STEPS, *extra):
     """The reduced draw-down shortened to `steps` steps of 2e-5 s."""
     return ("run", scene("D-drawdown-reduced.json"), "--set", f"duration={steps * 2e-5!r}", "--hash-stride", "1",
@@ -86,6 +94,7 @@ def test_drawdown_pour_on_1_to_4_ranks_equals_serial(tmp):
         trace = os.path.join(tmp, f"r{ranks}t{threads}.db")
         proc = mpirun(ranks, *drawdown_args(trace, STEPS, "--threads", str(threads)))
         n = assert_same_hashes(serial, trace, f"{ranks} ranks x {threads} threads")
+        assert stats(trace) == stats(serial), (ranks, threads, stats(trace), stats(serial))
         events = rows(trace, "SELECT kind, message FROM events WHERE kind LIKE 'parallel%' ORDER BY id")
         assert [k for k, _ in events] == ["parallel", "parallel_volume"], (events, proc.stderr)
         assert f"{ranks} MPI ranks x {threads} threads" in events[0][1], events
@@ -93,7 +102,7 @@ def test_drawdown_pour_on_1_to_4_ranks_equals_serial(tmp):
         if ranks == 4:
             volume = events[1][1]
     report(f"{n} steps of the draw-down's pour (up to {contacts:.0f} contacts) equal to the serial run's hashes "
-           f"on {', '.join(checked)} ranks x threads; {volume}")
+           f"and statistics {dict(stats(serial))} on {', '.join(checked)} ranks x threads; {volume}")
 
 
 def test_eepa_bed_on_2_and_3_ranks_equals_serial(tmp):
@@ -109,7 +118,9 @@ def test_eepa_bed_on_2_and_3_ranks_equals_serial(tmp):
         trace = os.path.join(tmp, f"r{ranks}.db")
         mpirun(ranks, "run", bed, "--trace", trace, "--quiet")
         n = assert_same_hashes(serial, trace, f"EEPA bed on {ranks} ranks")
-    report(f"{n} steps of a 700-grain EEPA bed (up to {contacts:.0f} contacts) equal on 2 and 3 ranks")
+        assert stats(trace) == stats(serial), (ranks, stats(trace), stats(serial))
+    report(f"{n} steps of a 700-grain EEPA bed (up to {contacts:.0f} contacts) equal on 2 and 3 ranks, and the "
+           f"statistics {dict(stats(serial))}")
 
 
 VOLUME = re.compile(r"([\d.]+) kB a step gathered to rank 0 for the outputs: the whole state after (\d+) steps "
@@ -269,6 +280,12 @@ def test_restart_written_on_3_ranks_resumes_on_2(tmp):
     proc = mpirun(2, "resume", resumed, "--quiet")
     assert "resumed from the snapshot at step 2000" in proc.stdout, proc.stdout
     n = assert_same_hashes(serial, resumed, "written on 3 ranks, resumed on 2 from step 2000")
+    # a resumed run's neighbour lists are built at its snapshot, and it
+    # rebuilds on its own schedule: its statistics are a serial resume's
+    serial_resumed = os.path.join(tmp, "serial-resumed.db")
+    truncated_copy(serial, serial_resumed, 2000)
+    run("resume", serial_resumed, "--quiet")
+    assert stats(resumed, False) == stats(serial_resumed, False), (stats(resumed, False), stats(serial_resumed, False))
     report(f"a run written on 3 ranks, resumed on 2 from its snapshot at step 2000: all {n} hashes the serial run's")
 
 
