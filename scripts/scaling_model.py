@@ -22,6 +22,8 @@ REFRESH_BYTES = 72            # a ghost's refresh: position, velocity, angular v
 HASH_BLOCK = 1024             # DT_HASH_BLOCK
 HASH_FRACTION = 0.12          # a hashed step's extra cost over an untraced one, one core (docs/performance.md)
 STATE_BYTES = 72 + CONTACTS / 2 * 56   # canonical bytes hashed per particle: p, v, w and half its contacts
+GATHER_EVERY = 20             # steps between gathers of the whole state to rank 0: the validity checks' default
+                              # (validity.every), which KPI samples and snapshots at multiples of it add nothing to
 
 # assumed (stated in docs/scaling.md)
 CORES = 32                    # per node, one rank per node with 32 threads
@@ -35,8 +37,9 @@ def ghosts(n_local):
     return DENSITY * ((side + 2 * HALO) ** 3 - side ** 3)
 
 
-def step_time(n, nodes, latency, bandwidth, distributed_hash=True, stride=1, hash_block=HASH_BLOCK):
-    """Seconds per step, and its parts; the hash every `stride` steps."""
+def step_time(n, nodes, latency, bandwidth, stride=1, hash_block=HASH_BLOCK, gather_every=None):
+    """Seconds per step, and its parts; the hash every `stride` steps, the
+    whole state gathered to rank 0 every `gather_every` (None: never)."""
     local = n / nodes
     g = ghosts(local) if nodes > 1 else 0.0
     compute = (local + 0.5 * g) * T_PARTICLE_STEP / (CORES * THREAD_EFFICIENCY)
@@ -46,7 +49,7 @@ def step_time(n, nodes, latency, bandwidth, distributed_hash=True, stride=1, has
     collectives = 3 * latency * math.ceil(math.log2(nodes)) if nodes > 1 else 0.0
     if nodes == 1:
         hashing = HASH_FRACTION * local * T_PARTICLE_STEP / (CORES * THREAD_EFFICIENCY)
-    elif distributed_hash:
+    else:
         # ids numbered in space (a Morton order at generation), so a node holds
         # whole blocks but those its boundary cuts; those blocks move to one of
         # their holders (half of their bytes), the digests go to rank 0
@@ -56,32 +59,31 @@ def step_time(n, nodes, latency, bandwidth, distributed_hash=True, stride=1, has
         hashing = (HASH_FRACTION * local * T_PARTICLE_STEP / (CORES * THREAD_EFFICIENCY)
                    + 0.5 * split * local * STATE_BYTES / bandwidth + neighbours * latency
                    + latency * math.ceil(math.log2(nodes)) + 4 * 8 * (n / hash_block) / bandwidth)
-    else:
-        # this implementation: the whole state gathered to rank 0 every step,
-        # which hashes it alone
-        hashing = (latency * math.ceil(math.log2(nodes)) + n * (ROW_BYTES + CONTACTS / 2 * RECORD_BYTES) / bandwidth
-                   + HASH_FRACTION * n * T_PARTICLE_STEP / (CORES * THREAD_EFFICIENCY))
     hashing /= stride
-    total = compute + refresh + exchange + collectives + hashing
+    # the whole state to rank 0 for the outputs that read it (validity
+    # checks, KPI samples, snapshots): every particle's row and contacts
+    gather = 0.0
+    if gather_every and nodes > 1:
+        gather = (latency * math.ceil(math.log2(nodes))
+                  + n * (ROW_BYTES + CONTACTS / 2 * RECORD_BYTES) / bandwidth) / gather_every
+    total = compute + refresh + exchange + collectives + hashing + gather
     return total, dict(compute=compute, refresh=refresh, exchange=exchange, collectives=collectives,
-                       hashing=hashing, ghosts=g)
+                       hashing=hashing, gather=gather, ghosts=g)
 
 
-def table(title, cases, network, distributed_hash=True, stride=1, hash_block=HASH_BLOCK):
+def table(title, cases, network, stride=1, hash_block=HASH_BLOCK, gather_every=None):
     latency, bandwidth = NETWORKS[network]
+    gathers = f"the whole state to rank 0 every {gather_every} steps" if gather_every else "no gather"
     print(f"\n{title} ({network}: {latency * 1e6:g} us, {bandwidth / 1e9:g} GB/s; "
-          f"{f'distributed hash, blocks of {hash_block}' if distributed_hash else 'gather to rank 0'}, "
-          f"a hash every {stride} steps)")
+          f"distributed hash, blocks of {hash_block}, a hash every {stride} steps; {gathers})")
     print(f"  {'N':>8} {'nodes':>6} {'ghosts/node':>12} {'step ms':>9} {'compute':>8} {'comm':>8} "
-          f"{'hash':>8} {'efficiency':>10}")
-    base = {}
+          f"{'hash':>8} {'gather':>8} {'efficiency':>10}")
     for n, nodes in cases:
-        t, parts = step_time(n, nodes, latency, bandwidth, distributed_hash, stride, hash_block)
+        t, parts = step_time(n, nodes, latency, bandwidth, stride, hash_block, gather_every)
         ideal = n * T_PARTICLE_STEP / (CORES * THREAD_EFFICIENCY) / nodes
         comm = parts["refresh"] + parts["exchange"] + parts["collectives"]
         print(f"  {n:8.0e} {nodes:6d} {parts['ghosts']:12.0f} {t * 1e3:9.3f} {parts['compute'] * 1e3:8.3f} "
-              f"{comm * 1e3:8.3f} {parts['hashing'] * 1e3:8.3f} {ideal / t:10.2f}")
-        base.setdefault(n, t)
+              f"{comm * 1e3:8.3f} {parts['hashing'] * 1e3:8.3f} {parts['gather'] * 1e3:8.3f} {ideal / t:10.2f}")
 
 
 def main():
@@ -95,8 +97,10 @@ def main():
     table("strong scaling, N = 1e+07, blocks of 64", [(1e7, p) for p in nodes], "HDR InfiniBand", hash_block=64)
     table("weak scaling, 10^6 particles per node, hash every 10 steps", [(1e6 * p, p) for p in nodes if p <= 100],
           "HDR InfiniBand", stride=10)
-    table("strong scaling, N = 1e+07, as implemented (the state gathered to rank 0 every step)",
-          [(1e7, p) for p in nodes], "HDR InfiniBand", distributed_hash=False)
+    table("strong scaling, N = 1e+07, as implemented (the validity checks read the whole state every 20 steps)",
+          [(1e7, p) for p in nodes], "HDR InfiniBand", gather_every=GATHER_EVERY)
+    table("strong scaling, N = 1e+07, as implemented, validity.every = 1000",
+          [(1e7, p) for p in nodes], "HDR InfiniBand", gather_every=1000)
 
 
 if __name__ == "__main__":
