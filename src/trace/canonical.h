@@ -42,10 +42,12 @@
 #ifndef DT_TRACE_CANONICAL_H
 #define DT_TRACE_CANONICAL_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "common/bytes.h"
+#include "demtrace/errors.h"
 #include "demtrace/trace.h"
 #include "engine/contact_record.h"
 #include "engine/world_impl.h"
@@ -75,7 +77,52 @@ long dt_canonical_contacts(const dt_world *world, dt_bytes *out);
 ** records the force kernels kept for this step when there are any, from
 ** the lists otherwise. With several workers the blocks are hashed on
 ** different workers (a block's digest does not depend on which). Returns
-** 0, or -1 when out of memory. */
+** 0, or -1 when out of memory or when the world's state is not in it (an
+** MPI run's rank 0 between gathers: world_impl.h, state_elsewhere). */
 int dt_state_hash_compute(const dt_world *world, dt_state_hash *out);
+
+/* The hash of the world's step as the trace records it: computed from the
+** world, or, when its state is on the ranks of an MPI run, the one the
+** ranks computed for this step (world->remote_hash). -1 with err when out
+** of memory, or when the ranks computed none for this step: an output
+** read a step whose needs the run loop did not declare (demtrace/run.h). */
+int dt_state_hash_of_step(const dt_world *world, dt_state_hash *out, dt_error *err);
+/* Whether dt_state_hash_of_step can answer for the world's step. */
+bool dt_state_hash_available(const dt_world *world);
+
+/* ---- the hash from parts of the state (an MPI run's ranks) ----
+** A process that holds only some particles digests the blocks it holds
+** whole and the blocks it assembled from the pieces the others sent
+** (src/parallel/hash_pieces.h); one process forms the step hash from all
+** the digests. These are the two levels of dt_state_hash_compute, so the
+** result is its value bit for bit. */
+
+/* The blocked groups in the order of a block's digests: positions,
+** velocities, rotations, contacts (the walls group is not blocked). */
+#define DT_HASH_BLOCKED_GROUPS 4
+
+/* Id blocks of a state of `particles` particles. */
+int dt_hash_block_count(int particles);
+
+/* One id block's canonical bytes laid out whole: for each array group its
+** slices x[count], y[count], z[count] one after the other, and the
+** block's contact records (its pairs by (i, j), then its wall contacts by
+** (i, wall)) with global ids. */
+typedef struct dt_hash_block_bytes {
+    int count;                      /* particles in the block */
+    const double *arrays[3];        /* positions, velocities, rotations: [3 count] each */
+    const unsigned char *contacts;
+    size_t contact_bytes;
+} dt_hash_block_bytes;
+
+/* The block's digests, in DT_HASH_BLOCKED_GROUPS order. */
+void dt_hash_block_digests(const dt_hash_block_bytes *block, uint64_t digest[DT_HASH_BLOCKED_GROUPS]);
+
+/* The step hash from the digests of every block of a bed of `particles`
+** particles (digest[g * blocks + b]: group g, block b) with `live` live
+** contacts, and the walls and step of `world` (any world of the run at
+** this step: walls are on every rank). */
+void dt_state_hash_from_digests(const dt_world *world, int particles, const uint64_t *digest, long live,
+                                dt_state_hash *out);
 
 #endif
