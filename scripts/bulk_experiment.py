@@ -13,6 +13,8 @@ MATERIAL: pellets, ore. VARIANT:
   pfc-scaled  pfc with beta typed as demtrace convert writes it (beta(e) sqrt(5/6)):
               the source's recipe for the same forces
   pfc         pfc with beta(e) typed as for edem: the user error the source warns about
+  pfc-half-dt the same at half the scene's time step (the pellets' pfc run is stopped
+              by its energy check at 2e-5 s)
   liggghts    the liggghts convention
   clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
   nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
@@ -45,9 +47,12 @@ def scene_path(material):
     return os.path.join(ROOT, "scenes", f"D-drawdown-{material}.json")
 
 
-def demtrace(*args, capture=True):
+def demtrace(*args, capture=True, stopped=None):
+    """stdout of a demtrace command that succeeded. `stopped`: a trace in
+    which a run the validity checks stopped is an answer, not a failure
+    (docs/robustness.md: the run ends, its trace says why)."""
     proc = subprocess.run([DEMTRACE, *args], capture_output=capture, text=True)
-    if proc.returncode != 0:
+    if proc.returncode != 0 and not (stopped and (trace_status(stopped) or "").startswith("failed: step")):
         raise SystemExit(f"demtrace {' '.join(args)} failed ({proc.returncode}): {proc.stderr}")
     return proc.stdout
 
@@ -76,6 +81,8 @@ def variant_args(material, variant):
         return [a for s in sets for a in ("--set", s)], "pfc, beta scaled by sqrt(5/6) (demtrace convert)"
     if variant == "pfc":
         return ["--set", "convention=pfc"], "pfc, beta(e) unscaled"
+    if variant == "pfc-half-dt":
+        return ["--set", "convention=pfc", "--set", "time_step=1e-05"], "pfc, beta(e) unscaled, time step 1e-5 s"
     if variant == "liggghts":
         return ["--set", "convention=liggghts"], "liggghts"
     if variant == "clamp":
@@ -84,7 +91,8 @@ def variant_args(material, variant):
             "edem with clamp_normal_force"
     if variant.startswith("nondet-") and variant[7:].isdigit():
         return ["--nondeterministic"], f"non-deterministic, 2 threads, repetition {variant[7:]}"
-    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, liggghts, clamp or nondet-K")
+    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, pfc-half-dt, liggghts, clamp "
+                     "or nondet-K")
 
 
 def fingerprint(material, extra):
@@ -106,12 +114,13 @@ def trace_status(trace):
 
 def read_row(trace):
     with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
-        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed = c.execute(
+        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status = c.execute(
             "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
-            "ended_utc, resumed FROM runs ORDER BY id DESC LIMIT 1").fetchone()
+            "ended_utc, resumed, status FROM runs ORDER BY id DESC LIMIT 1").fetchone()
         kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
     return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
-            "started": started, "ended": ended, "resumed": resumed, "kpi": {k: kpi.get(k) for k in KPIS}}
+            "started": started, "ended": ended, "resumed": resumed, "status": status,
+            "kpi": {k: kpi.get(k) for k in KPIS}}
 
 
 def load_data():
@@ -140,8 +149,8 @@ def run(material, variant, threads):
     if status is not None and entry.get("fingerprint") != made_of:
         print(f"{key}: {trace} was made from another scene file or arguments; running it again", flush=True)
         status = None
-    if status == "completed":
-        print(f"{key}: completed in {trace}; re-reading it", flush=True)
+    if status == "completed" or (status or "").startswith("failed: step"):
+        print(f"{key}: {'completed' if status == 'completed' else 'stopped by its validity checks'} in {trace}; re-reading it", flush=True)
         seconds = entry["seconds"]
     else:
         # The fingerprint goes in before the run, so that a run interrupted
@@ -153,18 +162,18 @@ def run(material, variant, threads):
         try:
             if status is not None:
                 print(f"{key}: resuming {trace}", flush=True)
-                demtrace("resume", trace, capture=False)
+                demtrace("resume", trace, capture=False, stopped=trace)
             else:
                 print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
                 demtrace("run", scene_path(material), "--threads", str(threads), "--trace", trace, "--force",
-                         "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False)
+                         "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False, stopped=trace)
         finally:
             data = load_data()
             data[key]["seconds"] = seconds + time.monotonic() - started
             save_data(data)
         seconds = data[key]["seconds"]
     row = read_row(trace)
-    if row["kpi"]["mass_lower_compartment.end"] is None:
+    if row["kpi"]["mass_lower_compartment.end"] is None and row["status"] == "completed":
         raise SystemExit(f"{key}: {trace} has no final KPIs")
     row.update(description=description, seconds=seconds, fingerprint=made_of)
     data = load_data()

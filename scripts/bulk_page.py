@@ -8,7 +8,7 @@ import os
 import statistics
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-VARIANTS = ["edem", "pfc-scaled", "pfc", "liggghts", "clamp"]
+VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "liggghts", "clamp"]
 SPREAD = [f"nondet-{k}" for k in range(1, 11)]
 COLUMNS = [("mass_lower_compartment.end", "mass below", "kg", "{:.2f}"),
            ("voidage.before_opening", "voidage", "", "{:.3f}"),
@@ -21,6 +21,9 @@ SOURCE = {"ore": {"total": 43.9, "mass_lower_compartment.end": (19.0, 19.5), "vo
           "pellets": {"total": 36.1, "mass_lower_compartment.end": (27.0, 27.3),
                       "voidage.before_opening": (0.42, 0.42), "angle_of_repose.top.mean": (25, 26),
                       "angle_of_repose.bottom.mean": (26, 29)}}
+# Variants a material cannot have: the clamp is a Hertz-Mindlin option, and
+# EEPA refuses it (its attraction is its law).
+NOT_APPLICABLE = {("ore", "clamp"): "– (EEPA refuses the clamp)"}
 MATERIAL_NAMES = {"pellets": "iron ore pellets (Hertz–Mindlin, Table 8)", "ore": "cohesive iron ore (EEPA, Table 7)"}
 
 
@@ -66,13 +69,20 @@ def material_section(data, material, out):
                + " | | |")
     for v in VARIANTS:
         r = rows[v]
+        if (material, v) in NOT_APPLICABLE:
+            out.append(f"| {v} | {NOT_APPLICABLE[material, v]} |" + " |" * (len(COLUMNS) + 1))
+            continue
         if not r:
             out.append(f"| {v} | " + " | ".join("not run" for _ in COLUMNS) +
                        f" | | `scripts/bulk_experiment.py run {material} {v}` |")
             continue
         wall = f"{r['seconds'] / 60:.1f} min" if r.get("seconds") else "–"
-        out.append(f"| {v}: {r['description']} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
-                   + f" | {wall} ({r['threads']} thr.) | `{r['command']}` |")
+        status = r.get("status", "completed")
+        # "failed: step S (t = T s): why; advice": the step, the time and why
+        stopped = "" if status == "completed" else f" **stopped by its validity checks at {status[8:].split(';')[0]}**"
+        command = r["command"].replace(ROOT + os.sep, "")
+        out.append(f"| {v}: {r['description']}{stopped} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
+                   + f" | {wall} ({r['threads']} thr.) | `{command}` |")
     base = rows["edem"]
     for v, r in differences(rows, base):
         diffs = []
