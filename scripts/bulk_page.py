@@ -117,8 +117,12 @@ def material_section(data, material, out):
                 if s and a is not None and b is not None and abs(a - b) > s[2]:
                     beyond.append(f"{name} ({signed(a - b, f)} against a spread of "
                                   f"{f.format(s[2])})")
-            out.append(f"- **{v}**: " + ("beyond the spread in " + ", ".join(beyond) if beyond
-                                          else "within the scheduling spread in every KPI"))
+            stopped = r.get("status", "completed") != "completed"
+            verdict = ("beyond the spread in " + ", ".join(beyond) if beyond
+                       else "within the scheduling spread in every KPI" + (" it has" if stopped else ""))
+            if stopped:
+                verdict = "stopped by its validity checks before the end, so it has no end KPIs; " + verdict
+            out.append(f"- **{v}**: " + verdict)
         out.append("")
 
 

@@ -1,7 +1,7 @@
 # Command-line tests (Python, Debian's /usr/bin/python3, standard library only).
 python = find_program('/usr/bin/python3')
 foreach t : ['scenes', 'errors', 'drawdown', 'kpi', 'audit', 'golden', 'bisect', 'vtk', 'report', 'figures',
-           'tradeoff', 'robustness', 'peer', 'verify', 'commandline', 'calibrate',
+           'tradeoff', 'robustness', 'peer', 'verify', 'commandline', 'calibrate', 'bulk_page',
            'cpu_dispatch', 'vectorised', 'python', 'vector_clones', 'mpi']
   test('cli-' + t, python, args : [files('test_' + t + '.py')], suite : 'cli', env : test_env,
        depends : demtrace_exe, timeout : 600)

@@ -1,0 +1,91 @@
+"""scripts/bulk_page.py and scripts/bulk_experiment.py (docs/results-bulk.md):
+the page made from rows whose values are known, so that every difference,
+spread and verdict it prints can be checked by hand, and the runner's
+fingerprint, which decides whether a completed trace may be re-read."""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from clitest import SOURCE, main  # noqa: E402
+
+sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+import bulk_experiment  # noqa: E402
+import bulk_page  # noqa: E402
+
+
+def row(mass, voidage, top, bottom, status="completed", description="d"):
+    kpi = {"mass_lower_compartment.end": mass, "voidage.before_opening": voidage,
+           "kinetic_energy_density.before_opening": 0.002, "angle_of_repose.top.mean": top,
+           "angle_of_repose.bottom.mean": bottom}
+    return {"kpi": kpi, "status": status, "description": description, "seconds": 600.0, "threads": 1,
+            "command": f"demtrace run {SOURCE}{os.sep}scenes/D-drawdown-pellets.json --threads 1"}
+
+
+def page(tmp, data):
+    path = os.path.join(tmp, "page.md")
+    bulk_page.write(data, path)
+    return open(path).read()
+
+
+def test_page_differences_spread_and_verdicts(tmp):
+    data = {"pellets/edem": row(26.0, 0.456, 30.0, 32.0),
+            "pellets/liggghts": row(27.5, 0.456, 30.5, 35.0),
+            # the spread: top 29, 30, 31 (max - min 2), bottom 31, 32, 33, mass 25.8, 26.0, 26.2
+            "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0),
+            "pellets/nondet-2": row(26.0, 0.456, 30.0, 32.0),
+            "pellets/nondet-3": row(26.2, 0.456, 31.0, 33.0),
+            # a run still going (no KPIs yet) is not a row
+            "pellets/clamp": {"fingerprint": "x", "seconds": 10.0}}
+    text = page(tmp, data)
+    assert "| liggghts − edem | +1.50 | +0.000 | +0 | +0.5 | +3.0 | | |" in text, text
+    assert "| scheduling: mean of 3 non-deterministic 2-thread runs | 26.00 | 0.456 | 0.002 | 30.0 | 32.0 | | |" \
+        in text, text
+    assert "| scheduling: standard deviation | 0.20 | 0.000 | 0 | 1.0 | 1.0 | | |" in text, text
+    assert "| scheduling: max − min | 0.40 | 0.000 | 0 | 2.0 | 2.0 | | |" in text, text
+    assert ("- **liggghts**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
+            "θ_bot (+3.0 against a spread of 2.0)") in text, text
+    assert "| clamp | not run |" in text, text
+    # commands are shown relative to the repository
+    assert "`demtrace run scenes/D-drawdown-pellets.json --threads 1`" in text, text
+    # the ore cannot have the clamp
+    assert "| clamp | – (EEPA refuses the clamp) |" in text, text
+
+
+def test_page_a_stopped_run_is_not_within_the_spread(tmp):
+    stopped = row(None, 0.454, None, None, description="pfc",
+                  status="failed: step 114240 (t = 2.2848 s): kinetic energy 19.6 J; the time step may be too large")
+    data = {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/pfc": stopped,
+            "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0), "pellets/nondet-2": row(26.2, 0.456, 31.0, 33.0)}
+    text = page(tmp, data)
+    assert ("| pfc: pfc **stopped by its validity checks at step 114240 (t = 2.2848 s): kinetic energy 19.6 J** "
+            "| – | 0.454 |") in text, text
+    assert "| pfc − edem | – | -0.002 | +0 | – | – | | |" in text, text
+    assert ("- **pfc**: stopped by its validity checks before the end, so it has no end KPIs; beyond the "
+            "spread in voidage (-0.002 against a spread of 0.000)") in text, text
+    # with only the KPIs it has within the spread, it says so, and not "every KPI"
+    data["pellets/pfc"] = dict(stopped, kpi=dict(stopped["kpi"], **{"voidage.before_opening": 0.456}))
+    assert ("- **pfc**: stopped by its validity checks before the end, so it has no end KPIs; within the "
+            "scheduling spread in every KPI it has") in page(tmp, data)
+
+
+def test_fingerprint_follows_the_scene_file_and_the_arguments(tmp):
+    scene = os.path.join(tmp, "scenes", "D-drawdown-pellets.json")
+    os.makedirs(os.path.dirname(scene))
+    with open(scene, "w") as f:
+        f.write('{"drawdown": {"opening": 0.1}}')
+    saved = bulk_experiment.ROOT
+    bulk_experiment.ROOT = tmp
+    try:
+        first = bulk_experiment.fingerprint("pellets", ["--set", "convention=pfc"])
+        assert bulk_experiment.fingerprint("pellets", ["--set", "convention=pfc"]) == first
+        assert bulk_experiment.fingerprint("pellets", ["--set", "convention=liggghts"]) != first
+        assert bulk_experiment.fingerprint("pellets", ["--set", "convention", "=pfc"]) != first
+        with open(scene, "w") as f:
+            f.write('{"drawdown": {"opening": 0.1461}}')
+        assert bulk_experiment.fingerprint("pellets", ["--set", "convention=pfc"]) != first
+    finally:
+        bulk_experiment.ROOT = saved
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
