@@ -44,6 +44,14 @@ def signed(value, fmt):
     return ("{:+" + fmt[2:]).format(value)
 
 
+def stop_reason(r):
+    """"" for a completed run; for one its validity checks stopped, where and
+    why: its status "failed: step S (t = T s): why; advice" without the
+    advice."""
+    status = r.get("status", "completed")
+    return "" if status == "completed" else status[len("failed: "):].split(";")[0]
+
+
 def differences(rows, base):
     """(variant, row) of every variant run beside the edem row."""
     return [(v, rows[v]) for v in VARIANTS[1:] if rows[v]] if base else []
@@ -77,9 +85,8 @@ def material_section(data, material, out):
                        f" | | `scripts/bulk_experiment.py run {material} {v}` |")
             continue
         wall = f"{r['seconds'] / 60:.1f} min" if r.get("seconds") else "–"
-        status = r.get("status", "completed")
-        # "failed: step S (t = T s): why; advice": the step, the time and why
-        stopped = "" if status == "completed" else f" **stopped by its validity checks at {status[8:].split(';')[0]}**"
+        reason = stop_reason(r)
+        stopped = f" **stopped by its validity checks at {reason}**" if reason else ""
         command = r["command"].replace(ROOT + os.sep, "")
         out.append(f"| {v}: {r['description']}{stopped} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
                    + f" | {wall} ({r['threads']} thr.) | `{command}` |")
@@ -117,7 +124,7 @@ def material_section(data, material, out):
                 if s and a is not None and b is not None and abs(a - b) > s[2]:
                     beyond.append(f"{name} ({signed(a - b, f)} against a spread of "
                                   f"{f.format(s[2])})")
-            stopped = r.get("status", "completed") != "completed"
+            stopped = bool(stop_reason(r))
             verdict = ("beyond the spread in " + ", ".join(beyond) if beyond
                        else "within the scheduling spread in every KPI" + (" it has" if stopped else ""))
             if stopped:
