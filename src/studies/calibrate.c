@@ -15,6 +15,12 @@
 **      stops after its run budget, when the next point would repeat one
 **      already run, or when a run's objective is within the targets'
 **      scheduling noise.
+**      With a spacing (the study's fine.spacing), no fine run is placed
+**      nearer than it to another, since nearer runs differ by their noise
+**      more than by their parameters, until the fine runs determine a
+**      plane per KPI; from then on that plane alone is the model: the full
+**      runs are trusted over the reduced box, whose curvature can hold the
+**      search at its own minimum.
 ** The objective is J = sum over targets of w ((y - target) / tolerance)^2;
 ** its noise floor is the same sum with the KPIs' scheduling noise in
 ** place of the residuals: below it no run can be told from another.
@@ -56,7 +62,8 @@ typedef struct study_run {
     double seconds;                      /* wall time of the run, s */
     double kpi[DT_STUDY_MAX_TARGETS];    /* as compared with the targets; NaN: not measured */
     double objective;                    /* INFINITY when a KPI is missing */
-    double predicted;                    /* the surface's objective there (fine runs) */
+    double predicted;                    /* the model's objective there (fine runs) */
+    char model[40];                      /* the model that placed it (fine runs) */
 } study_run;
 
 typedef struct calibration {
@@ -67,7 +74,9 @@ typedef struct calibration {
     bool trace_exists;                   /* false until the first run creates it */
     dt_surface surface[DT_STUDY_MAX_TARGETS];
     dt_surface correction[DT_STUDY_MAX_TARGETS]; /* fine minus surface, fitted to the fine runs */
-    const char *stopped;                 /* why the fine stage ended */
+    dt_surface fine_plane[DT_STUDY_MAX_TARGETS]; /* the fine runs' KPIs alone (with a spacing) */
+    bool trusted;                        /* fine_plane is the model: the fine runs determine it */
+    char stopped[160];                   /* why the fine stage ended */
 } calibration;
 
 /* ---- the objective ----------------------------------------------------- */
@@ -101,14 +110,34 @@ static double predicted_objective(const calibration *c, const double *unit)
 {
     double kpi[DT_STUDY_MAX_TARGETS];
     for (int t = 0; t < c->study.target_count; t++)
-        kpi[t] = dt_surface_value(&c->surface[t], unit) + dt_surface_value(&c->correction[t], unit);
+        kpi[t] = c->trusted ? dt_surface_value(&c->fine_plane[t], unit)
+                            : dt_surface_value(&c->surface[t], unit) + dt_surface_value(&c->correction[t], unit);
     return objective_of(&c->study, kpi);
 }
 
-/* The surface's minimum on a grid over the unit box (2001, 201 or 51
-** points per axis for 1, 2 or 3 parameters: a resolution far below any
-** parameter's noise, at a cost of microseconds). */
-static double surface_minimum(const calibration *c, double *best)
+/* The fine run nearest to `unit` in the normalized parameters (the largest
+** axis's distance); NULL before the first. */
+static const study_run *nearest_fine_run(const calibration *c, const double *unit, double *distance)
+{
+    const study_run *nearest = NULL;
+    *distance = INFINITY;
+    for (int k = 0; k < c->run_count; k++) {
+        if (c->runs[k].stage != FINE) continue;
+        double d = 0;
+        for (int p = 0; p < c->study.parameter_count; p++) d = fmax(d, fabs(c->runs[k].unit[p] - unit[p]));
+        if (d < *distance) {
+            *distance = d;
+            nearest = &c->runs[k];
+        }
+    }
+    return nearest;
+}
+
+/* The model's minimum on a grid over the unit box (2001, 201 or 51 points
+** per axis for 1, 2 or 3 parameters: a resolution far below any
+** parameter's noise, at a cost of microseconds), among the points at least
+** `apart` from every fine run; INFINITY when there is none. */
+static double surface_minimum(const calibration *c, double apart, double *best)
 {
     int dims = c->study.parameter_count;
     int per_axis = dims == 1 ? 2001 : dims == 2 ? 201 : 51;
@@ -119,6 +148,8 @@ static double surface_minimum(const calibration *c, double *best)
         double unit[DT_SURFACE_MAX_DIMS];
         long rest = k;
         for (int d = 0; d < dims; d++, rest /= per_axis) unit[d] = (double)(rest % per_axis) / (per_axis - 1);
+        double distance;
+        if (apart > 0 && nearest_fine_run(c, unit, &distance) && distance < apart) continue;
         double j = predicted_objective(c, unit);
         if (j < lowest) {
             lowest = j;
@@ -371,56 +402,70 @@ static int coarse_stage(calibration *c, dt_error *err)
     return 0;
 }
 
-static bool already_run(const calibration *c, const double *unit)
-{
-    for (int k = 0; k < c->run_count; k++) {
-        if (c->runs[k].stage != FINE) continue;
-        double distance = 0;
-        for (int d = 0; d < c->study.parameter_count; d++)
-            distance = fmax(distance, fabs(c->runs[k].unit[d] - unit[d]));
-        if (distance < 1e-3) return true;
-    }
-    return false;
-}
-
-static void update_corrections(calibration *c)
+static void update_models(calibration *c)
 {
     int dims = c->study.parameter_count;
+    bool planes = c->study.fine_spacing > 0;
     for (int t = 0; t < c->study.target_count; t++) {
-        double p[DT_STUDY_MAX_FINE * DT_SURFACE_MAX_DIMS], d[DT_STUDY_MAX_FINE];
+        double p[DT_STUDY_MAX_FINE * DT_SURFACE_MAX_DIMS], d[DT_STUDY_MAX_FINE], y[DT_STUDY_MAX_FINE];
         int n = 0;
         for (int k = 0; k < c->run_count; k++) {
             const study_run *r = &c->runs[k];
             if (r->stage != FINE || !isfinite(r->kpi[t])) continue;
             memcpy(p + (size_t)n * dims, r->unit, sizeof(double) * (size_t)dims);
+            y[n] = r->kpi[t];
             d[n++] = r->kpi[t] - dt_surface_value(&c->surface[t], r->unit);
         }
         /* a plane once the runs determine one, else their mean (0 without any) */
         if (n < dims + 1 || dt_surface_fit(&c->correction[t], dims, 1, p, d, n))
             if (n == 0 || dt_surface_fit(&c->correction[t], dims, 0, p, d, n))
                 c->correction[t] = (dt_surface){.dims = dims, .order = 0, .terms = 1};
+        if (planes && (n < dims + 1 || dt_surface_fit(&c->fine_plane[t], dims, 1, p, y, n))) planes = false;
     }
+    c->trusted = planes;
+}
+
+/* What places the next fine run after `made` of them, for the report. */
+static const char *model_name(const calibration *c, int made)
+{
+    if (c->trusted) return "fine runs' plane";
+    if (made == 0) return "surface";
+    return c->correction[0].order == 1 ? "surface + plane" : "surface + level";
 }
 
 static int fine_stage(calibration *c, dt_error *err)
 {
-    double floor = noise_floor(&c->study);
-    c->stopped = "its run budget was spent";
+    double floor = noise_floor(&c->study), spacing = c->study.fine_spacing;
+    snprintf(c->stopped, sizeof c->stopped, "its run budget was spent");
     for (int k = 0; k < c->study.fine_runs; k++) {
-        double unit[DT_SURFACE_MAX_DIMS];
-        double predicted = surface_minimum(c, unit);
-        if (already_run(c, unit)) {
-            c->stopped = "the corrected surface's minimum is a point already run";
+        double unit[DT_SURFACE_MAX_DIMS], distance;
+        double predicted = surface_minimum(c, 0, unit);
+        nearest_fine_run(c, unit, &distance);
+        bool spaced = false;
+        if (distance < 1e-3) {
+            snprintf(c->stopped, sizeof c->stopped, "the %s's minimum is a point already run",
+                     c->trusted ? "fine runs' plane" : "corrected surface");
             break;
+        }
+        /* the runs that are to determine the plane are kept apart */
+        if (spacing > 0 && !c->trusted && distance < spacing) {
+            predicted = surface_minimum(c, spacing, unit);
+            if (!isfinite(predicted)) {
+                snprintf(c->stopped, sizeof c->stopped, "no point of the box lies the spacing away from every "
+                         "fine run");
+                break;
+            }
+            spaced = true;
         }
         study_run *r = &c->runs[c->run_count++];
         *r = (study_run){.stage = FINE, .number = k + 1, .predicted = predicted};
+        snprintf(r->model, sizeof r->model, "%s%s", model_name(c, k), spaced ? ", spaced" : "");
         memcpy(r->unit, unit, sizeof unit);
         set_values(&c->study, r);
         if (perform(c, r, err)) return -1;
-        update_corrections(c);
+        update_models(c);
         if (floor > 0 && r->objective <= floor) {
-            c->stopped = "a run's objective is within the scheduling noise";
+            snprintf(c->stopped, sizeof c->stopped, "a run's objective is within the scheduling noise");
             break;
         }
     }
@@ -436,7 +481,7 @@ static void print_runs(FILE *f, const calibration *c, stage which)
     for (int p = 0; p < s->parameter_count; p++) fprintf(f, " %-12.12s", s->parameters[p].name);
     for (int t = 0; t < s->target_count; t++) fprintf(f, " K%-10d", t + 1);
     fprintf(f, " %-11s", "J");
-    if (which == FINE) fprintf(f, " %-11s", "J surface");
+    if (which == FINE) fprintf(f, " %-11s %-24s", "J model", "model");
     fprintf(f, " %s\n", "wall s, status");
     for (int k = 0; k < c->run_count; k++) {
         const study_run *r = &c->runs[k];
@@ -445,7 +490,7 @@ static void print_runs(FILE *f, const calibration *c, stage which)
         for (int p = 0; p < s->parameter_count; p++) fprintf(f, " %-12.6g", r->value[p]);
         for (int t = 0; t < s->target_count; t++) fprintf(f, " %-11.5g", r->kpi[t]);
         fprintf(f, " %-11.4g", r->objective);
-        if (which == FINE) fprintf(f, " %-11.4g", r->predicted);
+        if (which == FINE) fprintf(f, " %-11.4g %-24s", r->predicted, r->model);
         fprintf(f, " %.2f, %s%s%s\n", r->seconds, r->status, strcmp(r->how, "ran") ? ", " : "",
                 strcmp(r->how, "ran") ? r->how : "");
     }
@@ -473,8 +518,14 @@ static void print_result(FILE *f, const calibration *c, const study_run *best)
     double floor = noise_floor(s);
     fprintf(f, "\ncalibrated: %s run %d (trace run %lld), the lowest objective of its stage:\n",
             stage_names[best->stage], best->number, (long long)best->id);
-    for (int p = 0; p < s->parameter_count; p++)
-        fprintf(f, "  %s = %.6g\n", s->parameters[p].name, best->value[p]);
+    for (int p = 0; p < s->parameter_count; p++) {
+        fprintf(f, "  %s = %.6g", s->parameters[p].name, best->value[p]);
+        /* a best run on a bound says the objective may fall beyond the range */
+        if (best->unit[p] == 0 || best->unit[p] == 1)
+            fprintf(f, "  (the %s of its range: the objective may fall further beyond it)",
+                    best->unit[p] == 0 ? "bottom" : "top");
+        fputc('\n', f);
+    }
     fprintf(f, "  %-3s %-40s %-12s %-12s %-12s %-10s %s\n", "", "KPI", "measured", "target", "residual",
             "/tolerance", "/noise");
     for (int t = 0; t < s->target_count; t++) {
@@ -536,9 +587,10 @@ static char *write_report(const calibration *c)
     if (best) {
         fprintf(f, "\nfine stage: at most %d runs; it stopped because %s\n", s->fine_runs, c->stopped);
         print_runs(f, c, FINE);
-        fputs("  corrections fine - surface at the end (in the normalized parameters):\n", f);
+        fputs(c->trusted ? "  the fine runs' planes at the end (in the normalized parameters):\n"
+                         : "  corrections fine - surface at the end (in the normalized parameters):\n", f);
         for (int t = 0; t < s->target_count; t++) {
-            const dt_surface *k = &c->correction[t];
+            const dt_surface *k = c->trusted ? &c->fine_plane[t] : &c->correction[t];
             fprintf(f, "    K%d %+.4g", t + 1, k->coefficient[0]);
             for (int d = 0; d < (k->order ? s->parameter_count : 0); d++)
                 fprintf(f, " %+.4g u(%s)", k->coefficient[1 + d], s->parameters[d].name);
@@ -547,7 +599,7 @@ static char *write_report(const calibration *c)
     } else {
         best = best_run(c, COARSE);
         double unit[DT_SURFACE_MAX_DIMS];
-        double j = surface_minimum(c, unit);
+        double j = surface_minimum(c, 0, unit);
         fputs("\nno fine stage (--coarse-only); the surface's minimum:", f);
         for (int p = 0; p < s->parameter_count; p++)
             fprintf(f, " %s=%.6g", s->parameters[p].name,

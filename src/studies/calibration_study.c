@@ -23,7 +23,7 @@ static const char *const parameter_keys[] = {"name", "set", "min", "max", NULL};
 static const char *const target_keys[] = {"kpi", "value", "tolerance", "weight", "noise",
                                           "of_total_mass", NULL};
 static const char *const coarse_keys[] = {"set", "points", NULL};
-static const char *const fine_keys[] = {"set", "runs", NULL};
+static const char *const fine_keys[] = {"set", "runs", "spacing", NULL};
 
 /* A "set" object: each key a scene path, each value any JSON value. */
 static int read_sets(const dt_jctx *c, const json_t *object, const char *path, dt_study_sets *out)
@@ -130,25 +130,28 @@ static int read_target_item(const dt_jctx *c, const json_t *v, const char *path,
     return read_target(c, v, path, out);
 }
 
-/* "coarse" or "fine": an object with its overrides and a count. */
+/* "coarse" or "fine": an object with its overrides and a count; `child`
+** receives its path and `stage` the object, for the keys of its own. */
 static int read_stage(const dt_jctx *c, const json_t *root, const char *key, const char *const *keys,
-                      const char *count_key, long long lo, long long hi, dt_study_sets *sets, int *count)
+                      const char *count_key, long long lo, long long hi, dt_study_sets *sets, int *count,
+                      const json_t **stage, char child[DT_JPATH_MAX])
 {
-    char child[DT_JPATH_MAX];
-    const json_t *stage;
-    if (dt_jmember(c, root, "", key, DT_REQUIRED, "an object", &stage, child) < 0 ||
-        dt_jv_type(c, stage, child, JSON_OBJECT, "an object") < 0 || dt_jcheck_keys(c, stage, child, keys) ||
-        read_sets(c, stage, child, sets) < 0)
+    if (dt_jmember(c, root, "", key, DT_REQUIRED, "an object", stage, child) < 0 ||
+        dt_jv_type(c, *stage, child, JSON_OBJECT, "an object") < 0 || dt_jcheck_keys(c, *stage, child, keys) ||
+        read_sets(c, *stage, child, sets) < 0)
         return -1;
     long long n;
-    if (dt_jint(c, stage, child, count_key, DT_REQUIRED, lo, hi, &n) < 0) return -1;
+    if (dt_jint(c, *stage, child, count_key, DT_REQUIRED, lo, hi, &n) < 0) return -1;
     *count = (int)n;
     return 0;
 }
 
 static int read_study(const dt_jctx *c, const json_t *root, const char *path, dt_study *s)
 {
-    char scene[512];
+    char scene[512], fine_path[DT_JPATH_MAX], coarse_path[DT_JPATH_MAX];
+    const json_t *fine, *coarse;
+    /* a spacing of half the range or more leaves no room for P + 1 runs */
+    const dt_range spacing = {0, 0.5, true, true};
     if (dt_jcheck_keys(c, root, "", top_keys) ||
         dt_jstring(c, root, "", "scene", DT_REQUIRED, scene, sizeof scene) < 0 ||
         read_sets(c, root, "", &s->common) < 0 ||
@@ -156,12 +159,15 @@ static int read_study(const dt_jctx *c, const json_t *root, const char *path, dt
                   s->parameters, sizeof s->parameters[0], &s->parameter_count) ||
         read_list(c, root, "targets", DT_STUDY_MAX_TARGETS, "target objects", read_target_item, s->targets,
                   sizeof s->targets[0], &s->target_count) ||
-        read_stage(c, root, "fine", fine_keys, "runs", 1, DT_STUDY_MAX_FINE, &s->fine_sets, &s->fine_runs))
+        read_stage(c, root, "fine", fine_keys, "runs", 1, DT_STUDY_MAX_FINE, &s->fine_sets, &s->fine_runs, &fine,
+                   fine_path) ||
+        dt_jnumber(c, fine, fine_path, "spacing", DT_OPTIONAL, spacing, &s->fine_spacing) < 0)
         return -1;
     /* the grid must determine a quadratic and stay a few hours of runs */
     int most = 3;
     while (pow(most + 1, s->parameter_count) <= DT_STUDY_MAX_COARSE) most++;
-    if (read_stage(c, root, "coarse", coarse_keys, "points", 3, most, &s->coarse_sets, &s->coarse_points))
+    if (read_stage(c, root, "coarse", coarse_keys, "points", 3, most, &s->coarse_sets, &s->coarse_points, &coarse,
+                   coarse_path))
         return -1;
     const char *slash = strrchr(path, '/');
     snprintf(s->file_name, sizeof s->file_name, "%s", slash ? slash + 1 : path);

@@ -48,6 +48,8 @@ typedef struct dt_study {
     int target_count;
     int coarse_points;                /* grid points per parameter */
     int fine_runs;                    /* at most */
+    double fine_spacing;              /* the least distance between fine runs, in the
+                                      ** normalized parameters (largest axis); 0: not given */
 } dt_study;
 
 int dt_study_load(const char *path, dt_study *study, dt_error *err);

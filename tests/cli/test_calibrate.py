@@ -84,6 +84,37 @@ def test_calibrate_corrects_a_biased_coarse_stage_with_few_fine_runs(tmp):
     assert len(stored) == 1 and stored[0][0] == out
 
 
+def fine_table(text):
+    """The fine stage's rows of a report: (e, model) per run."""
+    table = text.split("fine stage:")[1].split("\n  the fine runs' planes")[0].split("\n  corrections")[0]
+    rows_ = [line.split() for line in table.splitlines()[2:] if line.strip()]
+    return [(float(r[2]), " ".join(r[6:-2]).rstrip(",")) for r in rows_]
+
+
+def test_calibrate_keeps_fine_runs_apart_until_they_determine_a_plane_then_trusts_it(tmp):
+    # Without a noise floor the search goes on until its model's minimum is
+    # a run already made. The surface (plus its level) would put fine run 2
+    # 0.07 of the range from run 1; the spacing of 0.1 moves it out to 0.1,
+    # and from then on the two runs' line alone places the runs.
+    write(tmp, "collision.json", COLLISION)
+    target = {k: v for k, v in STUDY["targets"][0].items() if k != "noise"}
+    write(tmp, "study.json", dict(STUDY, targets=[target], fine={"runs": 6, "spacing": 0.1}))
+    _, out, _ = calibrate(tmp)
+    fine = fine_table(out)
+    report("fine runs (e, model): " + "; ".join(f"{e:.6g} {m}" for e, m in fine))
+    span = STUDY["parameters"][0]["max"] - STUDY["parameters"][0]["min"]
+    assert [m for _, m in fine[:3]] == ["surface", "surface + level, spaced", "fine runs' plane"], fine
+    assert abs(abs(fine[1][0] - fine[0][0]) / span - 0.1) <= 1 / 2000, fine
+    assert all(m == "fine runs' plane" for _, m in fine[2:]), fine
+    assert "it stopped because the fine runs' plane's minimum is a point already run" in out, out
+    e = calibrated_value(out)
+    assert abs(e - 0.3) < 0.003, e
+    run("run", "collision.json", "--set", f"interactions[0].restitution={e!r}", "--no-trace", "--csv", "v.csv",
+        "--quiet", cwd=tmp)
+    rebound = read_csv(os.path.join(tmp, "v.csv"))["particle[1].vx"][-1]
+    assert abs(rebound - 0.3) <= 0.002, rebound
+
+
 def test_calibrate_run_again_takes_every_run_from_its_trace(tmp):
     write(tmp, "collision.json", COLLISION)
     write(tmp, "study.json", STUDY)
@@ -200,6 +231,10 @@ def test_calibrate_bad_study_files_name_the_file_the_key_and_what_was_expected(t
          "study.json: targets: missing required key; expected an array of 1 to 8 target objects"),
         (dict(STUDY, parameters=[dict(STUDY["parameters"][0], max=0.01)]),
          "study.json: parameters[0].max: expected a number above min (0.050000000000000003), got 0.01"),
+        (dict(STUDY, fine={"runs": 3, "spacing": 0.5}),
+         "study.json: fine.spacing: expected a number in (0, 0.5), got 0.5"),
+        (dict(STUDY, coarse={"points": 4, "spacing": 0.1}),
+         "study.json: coarse.spacing: unknown key; expected one of set, points"),
         (dict(STUDY, coarse={"points": 2}),
          "study.json: coarse.points: expected an integer in [3, 125], got 2"),
         (dict(STUDY, targets=[dict(STUDY["targets"][0], tolerance=0)]),
