@@ -16,6 +16,7 @@
 #define DEMTRACE_SCENE_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "demtrace/errors.h"
@@ -145,6 +146,15 @@ dt_validity_def dt_default_validity(void);
 /* "energy_growth", "overlap", "step_motion", "domain": the scene keys. */
 const char *dt_check_name(dt_check_kind kind);
 
+/* Single rules of a convention set apart from its row: the scene's
+** "convention_rules" (docs/conventions.md, "One rule at a time"). A scene
+** zeroed or made by dt_scene_init keeps every rule of its convention. */
+typedef enum dt_rule_choice { DT_RULE_OF_CONVENTION = 0, DT_RULE_OFF, DT_RULE_ON } dt_rule_choice;
+
+typedef struct dt_rule_overrides {
+    dt_rule_choice displacement_history, limit_includes_damping, rotate_rolling;
+} dt_rule_overrides;
+
 typedef struct dt_scene {
     char name[DT_NAME_MAX];
     char case_name[DT_NAME_MAX];  /* "" when the scene has no cases */
@@ -154,6 +164,7 @@ typedef struct dt_scene {
     double duration;              /* s */
     dt_integrator_kind integrator;
     dt_convention convention;
+    dt_rule_overrides convention_rules;
     double skin;                  /* neighbour-list skin, m */
     bool allow_large_time_step;   /* run even when dt > Rayleigh step */
     uint64_t seed;                /* generators' seed */
@@ -221,6 +232,11 @@ int dt_scene_add_particle(dt_scene *scene, const dt_particle_def *particle);
 int dt_scene_add_wall(dt_scene *scene, const dt_wall_def *wall);
 
 const char *dt_convention_name(dt_convention convention);
+/* The scene's convention as a run names it: "edem convention", or with the
+** rules its convention_rules set, "edem convention with
+** displacement_history on, rotate_rolling off" (every rule it names,
+** whether or not that is the convention's own). */
+const char *dt_scene_convention_text(const dt_scene *scene, char *out, size_t size);
 const char *dt_integrator_name(dt_integrator_kind integrator);
 const char *dt_model_name(dt_model_kind model);
 /* Name to enum; -1 when unknown. */

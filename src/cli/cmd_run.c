@@ -159,14 +159,15 @@ static int run_case(const char *scene_path, const char *case_name, bool several,
         double seconds = dt_monotonic_seconds() - started;
         dt_parallel_run_end(parallel);
         double particle_steps = (double)dt_world_step_index(world) * dt_world_particle_count(world);
-        char ranks[32] = "";
+        char ranks[32] = "", convention[160];
         if (dt_parallel_active()) snprintf(ranks, sizeof ranks, "%d MPI ranks x ", dt_parallel_size());
         if (rc == 0 && !args->quiet)
-            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s convention, %s%d thread%s%s; "
+            printf("%s%s%s: %llu steps, t = %.6g s, %s, %s, %s%d thread%s%s; "
                    "%.3f s wall, %.4g particle-steps/s, %.3g min per simulated second\n",
                    scene.name, scene.case_name[0] ? " / " : "", scene.case_name,
                    (unsigned long long)dt_world_step_index(world), dt_world_time(world),
-                   dt_integrator_name(scene.integrator), dt_convention_name(scene.convention), ranks, args->threads,
+                   dt_integrator_name(scene.integrator),
+                   dt_scene_convention_text(&scene, convention, sizeof convention), ranks, args->threads,
                    args->threads == 1 ? "" : "s", args->nondeterministic ? ", non-deterministic" : "",
                    seconds, particle_steps / seconds, seconds / 60.0 / dt_world_time(world));
     }

@@ -10,7 +10,6 @@
 #include <math.h>
 
 #include "models/contact_law.h"
-#include "models/conventions.h"
 #include "models/vec3.h"
 
 DT_VECTOR_CLONES(extern, dt_batch_pair_geometry, (dt_contact_batch *b), (b))
@@ -98,33 +97,49 @@ __attribute__((always_inline)) static inline bool one_pair(const dt_contact_batc
     return differ == 0;
 }
 
-#define DT_BATCH_LAW(name, convention, eepa, rolling)                                           \
+#define DT_BATCH_LAW(name, rules, eepa, rolling)                                                \
     DT_VECTOR_CLONES(static, name, (const dt_world *world, dt_contact_list *list,              \
                                     dt_contact_batch *batch), (world, list, batch))             \
     {                                                                                           \
         if (one_pair(batch))                                                                    \
-            batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling, true); \
+            batch_law(world, list, batch, &rules, eepa, rolling, true);                         \
         else                                                                                    \
-            batch_law(world, list, batch, &dt_convention_table[convention], eepa, rolling, false); \
+            batch_law(world, list, batch, &rules, eepa, rolling, false);                        \
     }
-/* The four (eepa, rolling) kernels of one convention, and their table row. */
-#define DT_BATCH_LAWS(tag, convention)                                                          \
-    DT_BATCH_LAW(tag##_hertz, convention, false, false)                                         \
-    DT_BATCH_LAW(tag##_hertz_rolling, convention, false, true)                                  \
-    DT_BATCH_LAW(tag##_eepa, convention, true, false)                                           \
-    DT_BATCH_LAW(tag##_eepa_rolling, convention, true, true)
-DT_BATCH_LAWS(edem, DT_CONVENTION_EDEM)
-DT_BATCH_LAWS(pfc, DT_CONVENTION_PFC)
-DT_BATCH_LAWS(liggghts, DT_CONVENTION_LIGGGHTS)
+/* The kernels are compiled once per combination of the rules the law reads
+** (history H, limit L, rolling R, each 0 or 1), not per convention: a
+** convention is one combination (edem and pfc the same one: they differ in
+** the damping factor alone, which world.c folds into the pair parameters),
+** and a scene's convention_rules may choose any other. The four (eepa,
+** rolling) kernels of one combination: */
+#define DT_BATCH_LAWS(H, L, R)                                                                  \
+    static const dt_convention_rules rules_##H##L##R = {                                       \
+        .displacement_history = H, .limit_includes_damping = L, .rotate_rolling = R};          \
+    DT_BATCH_LAW(law_##H##L##R##_hertz, rules_##H##L##R, false, false)                         \
+    DT_BATCH_LAW(law_##H##L##R##_hertz_rolling, rules_##H##L##R, false, true)                  \
+    DT_BATCH_LAW(law_##H##L##R##_eepa, rules_##H##L##R, true, false)                           \
+    DT_BATCH_LAW(law_##H##L##R##_eepa_rolling, rules_##H##L##R, true, true)
+DT_BATCH_LAWS(0, 0, 0)
+DT_BATCH_LAWS(0, 0, 1)
+DT_BATCH_LAWS(0, 1, 0)
+DT_BATCH_LAWS(0, 1, 1)
+DT_BATCH_LAWS(1, 0, 0)
+DT_BATCH_LAWS(1, 0, 1)
+DT_BATCH_LAWS(1, 1, 0)
+DT_BATCH_LAWS(1, 1, 1)
 
-/* Indexed by [convention][has_eepa][has_rolling]. */
-static const dt_batch_law law_table[DT_CONVENTION_COUNT][2][2] = {
-    [DT_CONVENTION_EDEM] = {{edem_hertz, edem_hertz_rolling}, {edem_eepa, edem_eepa_rolling}},
-    [DT_CONVENTION_PFC] = {{pfc_hertz, pfc_hertz_rolling}, {pfc_eepa, pfc_eepa_rolling}},
-    [DT_CONVENTION_LIGGGHTS] = {{liggghts_hertz, liggghts_hertz_rolling}, {liggghts_eepa, liggghts_eepa_rolling}},
+#define DT_LAW_ROW(H, L, R)                                                                     \
+    [H][L][R] = {{law_##H##L##R##_hertz, law_##H##L##R##_hertz_rolling},                       \
+                 {law_##H##L##R##_eepa, law_##H##L##R##_eepa_rolling}}
+/* Indexed by [history][limit][rolling][has_eepa][has_rolling]. */
+static const dt_batch_law law_table[2][2][2][2][2] = {
+    DT_LAW_ROW(0, 0, 0), DT_LAW_ROW(0, 0, 1), DT_LAW_ROW(0, 1, 0), DT_LAW_ROW(0, 1, 1),
+    DT_LAW_ROW(1, 0, 0), DT_LAW_ROW(1, 0, 1), DT_LAW_ROW(1, 1, 0), DT_LAW_ROW(1, 1, 1),
 };
 
 dt_batch_law dt_batch_law_for(const dt_world *world)
 {
-    return law_table[world->convention][world->has_eepa][world->has_rolling];
+    const dt_convention_rules *r = &world->rules;
+    return law_table[r->displacement_history][r->limit_includes_damping][r->rotate_rolling][world->has_eepa]
+                    [world->has_rolling];
 }

@@ -60,7 +60,7 @@ void dt_batch_pair_geometry(dt_contact_batch *batch);
 ** lane's contact) in place. */
 typedef void (*dt_batch_law)(const dt_world *world, dt_contact_list *list, dt_contact_batch *batch);
 
-/* The law for a world's convention and (eepa, rolling) combination. */
+/* The law for a world's convention rules and (eepa, rolling) combination. */
 dt_batch_law dt_batch_law_for(const dt_world *world);
 
 #endif

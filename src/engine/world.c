@@ -64,6 +64,20 @@ static void fill_pair_params(dt_pair_params *pp, const dt_scene *scene,
     }
 }
 
+/* The scene's convention row with the single rules its convention_rules
+** set otherwise. */
+static dt_convention_rules scene_rules(const dt_scene *scene)
+{
+    dt_convention_rules rules = dt_convention_table[scene->convention];
+    const dt_rule_overrides *o = &scene->convention_rules;
+    if (o->displacement_history != DT_RULE_OF_CONVENTION)
+        rules.displacement_history = o->displacement_history == DT_RULE_ON;
+    if (o->limit_includes_damping != DT_RULE_OF_CONVENTION)
+        rules.limit_includes_damping = o->limit_includes_damping == DT_RULE_ON;
+    if (o->rotate_rolling != DT_RULE_OF_CONVENTION) rules.rotate_rolling = o->rotate_rolling == DT_RULE_ON;
+    return rules;
+}
+
 /* The interaction of every material pair that can meet must exist. */
 static int build_params(dt_world *world, dt_error *err)
 {
@@ -75,7 +89,7 @@ static int build_params(dt_world *world, dt_error *err)
     for (int k = 0; k < scene->interaction_count; k++) {
         const dt_interaction *in = &scene->interactions[k];
         dt_pair_params pp = {0};
-        fill_pair_params(&pp, scene, in, &dt_convention_table[scene->convention]);
+        fill_pair_params(&pp, scene, in, &world->rules);
         world->params[in->material_a * n + in->material_b] = pp;
         world->params[in->material_b * n + in->material_a] = pp;
     }
@@ -194,7 +208,7 @@ dt_world *dt_world_create(const dt_scene *scene, const dt_run_options *options, 
         return NULL;
     }
     world->scene = scene;
-    world->convention = scene->convention;
+    world->rules = scene_rules(scene);
     world->gravity_count = scene->gravity_count;
     memcpy(world->gravity_schedule, scene->gravity, sizeof world->gravity_schedule);
     world->options = options ? *options : dt_default_run_options();

@@ -18,6 +18,7 @@
 #include "common/bytes.h"
 #include "engine/contacts.h"
 #include "state/state.h"
+#include "models/convention_rules.h"
 #include "models/pair_params.h"
 
 struct dt_pool;
@@ -92,9 +93,9 @@ typedef struct dt_neighbour_grid {
 struct dt_world {
     /* The scene the world was built from, for the run loop and its outputs
     ** (dt_world_scene); the step reads only what the world copied of it:
-    ** the convention, the gravity schedule, the walls' motion. */
+    ** the convention's rules, the gravity schedule, the walls' motion. */
     const dt_scene *scene;
-    dt_convention convention;
+    dt_convention_rules rules;   /* the convention's row, with the scene's convention_rules */
     int gravity_count;
     dt_gravity_segment gravity_schedule[DT_MAX_GRAVITY_SEGMENTS];
     dt_run_options options;

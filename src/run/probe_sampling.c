@@ -10,7 +10,6 @@
 
 #include "kpi/probe_catalogue.h"
 #include "models/contact_law.h"
-#include "models/conventions.h"
 
 #include <math.h>
 #include <string.h>
@@ -60,7 +59,7 @@ static double norm3(const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v
 static double tangential_spring(const dt_world *w, const dt_contact_list *list, int c)
 {
     double history = norm3(&list->spring[3 * c]);
-    if (!dt_convention_table[w->convention].displacement_history) return history;
+    if (!w->rules.displacement_history) return history;
     const dt_particles *p = &w->particles;
     int i = list->i[c], j = list->j[c];
     double r_eff = p->radius[i];

@@ -20,7 +20,7 @@
 
 static const char *const top_level_keys[] = {
     "name", "description", "time_step", "duration", "integrator", "convention",
-    "seed", "skin", "allow_large_time_step", "gravity", "materials",
+    "convention_rules", "seed", "skin", "allow_large_time_step", "gravity", "materials",
     "interactions", "particles", "walls", "drawdown", "output", "validity", "cases",
     "case", NULL};
 

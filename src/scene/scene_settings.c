@@ -13,6 +13,34 @@
 
 static const char *const gravity_segment_keys[] = {"from", "g", NULL};
 static const char *const output_keys[] = {"kpi_every", "kpis", NULL};
+static const char *const rule_keys[] = {"displacement_history", "limit_includes_damping", "rotate_rolling",
+                                        NULL};
+
+/* "convention_rules": {"displacement_history": true, ...}, each key
+** optional: one rule of the convention's row set otherwise, so that a run
+** can take one difference between two codes at a time. */
+static int read_convention_rules(dt_load *l)
+{
+    const dt_jctx *c = &l->c;
+    char path[DT_JPATH_MAX];
+    const json_t *rules;
+    if (dt_jmember(c, l->root, "", "convention_rules", DT_OPTIONAL, "", &rules, path) <= 0) return 0;
+    if (dt_jv_type(c, rules, path, JSON_OBJECT,
+                   "an object of rules and true or false (displacement_history, limit_includes_damping, "
+                   "rotate_rolling)") < 0 ||
+        dt_jcheck_keys(c, rules, path, rule_keys) < 0)
+        return -1;
+    dt_rule_choice *choices[] = {&l->scene->convention_rules.displacement_history,
+                                 &l->scene->convention_rules.limit_includes_damping,
+                                 &l->scene->convention_rules.rotate_rolling};
+    for (int k = 0; rule_keys[k]; k++) {
+        bool on;
+        int present = dt_jbool(c, rules, path, rule_keys[k], DT_OPTIONAL, &on);
+        if (present < 0) return -1;
+        if (present > 0) *choices[k] = on ? DT_RULE_ON : DT_RULE_OFF;
+    }
+    return 0;
+}
 
 /* "gravity": [gx, gy, gz], or a schedule [{"from": t, "g": [..]}, ...] whose
 ** "from" starts at 0 and strictly increases. Absent: no gravity at all
@@ -94,6 +122,7 @@ int dt_load_settings(dt_load *l)
     scene->integrator = (dt_integrator_kind)integrator;
     scene->convention = (dt_convention)convention;
     scene->seed = (uint64_t)seed;
+    if (read_convention_rules(l)) return -1;
     return read_gravity(l);
 }
 

@@ -186,7 +186,7 @@ def test_audit_reports_a_run_on_ranks_that_fails(tmp):
     audit = ["audit", scene("bench-bed.json"), *BED, "--steps", "20", "--ranks", "1,2", "--threads", "1",
              "--modes", "det"]
     refusal = ("command line: --set nosuch.key: no such key; the top level has name, description, time_step, "
-               "duration, integrator, convention, seed, skin, gravity, materials, interactions, walls, particles, "
+               "duration, integrator, convention, convention_rules, seed, skin, gravity, materials, interactions, walls, particles, "
                "output")
     # rank 0 refuses its command line: mpirun ends the job with status 2
     broken = launcher(tmp, "broken", f'exec {shutil.which("mpirun")} "$@" --set nosuch.key=1')

@@ -1,5 +1,6 @@
 """The shipped scene files A, B and C, run through the command line, give
 the analytical and expected results of docs/scenes.md."""
+import json
 import math
 import os
 import sys
@@ -182,6 +183,46 @@ def test_scene_b_tangential_spring_is_a_force_in_every_convention(tmp):
     peaks = [max(scene_b_series(tmp, "mu0.3-e1", c)["contact.tangential_spring"]) for c in ("edem", "liggghts")]
     report(f"e = 1: peak spring {peaks[0]:.17g} N (edem), {peaks[1]:.17g} N (liggghts)")
     near(peaks[1], peaks[0], 1e-12, "liggghts's peak spring against edem's")
+
+
+# A reduced pellets box (Hertz-Mindlin, rolling resistance type C, e = 0.1)
+# in its first 0.06 s of settling: sliding, damped and rolling contacts on
+# the floor and between pellets, so that each of the three rules a
+# convention sets moves the bits.
+SMALL_BED = ["--set", "drawdown.depth=0.025", "--set", "particles.generate.count=400",
+             "--set", 'particles.generate.region={"min":[0,0,0.5],"max":[0.5,0.025,0.7]}',
+             "--set", "duration=0.06"]
+RULES = ("displacement_history", "limit_includes_damping", "rotate_rolling")
+
+
+def bed_hashes(tmp, name, convention, rules=None):
+    trace = os.path.join(tmp, f"{name}.db")
+    extra = ["--set", "convention_rules=" + json.dumps(rules)] if rules else []
+    run("run", scene("D-drawdown-pellets.json"), *SMALL_BED, "--set", f"convention={convention}", *extra,
+        "--trace", trace, "--force", "--quiet", cwd=tmp)
+    return rows(trace, "SELECT step, state_hash FROM steps ORDER BY step")
+
+
+def test_convention_rules_one_at_a_time_compose_the_conventions(tmp):
+    # liggghts is edem with its three rules set otherwise, and the other way
+    # round, to the bit at every step; each rule alone is a fourth law
+    edem, liggghts = bed_hashes(tmp, "edem", "edem"), bed_hashes(tmp, "liggghts", "liggghts")
+    assert len(edem) == 3001 and edem != liggghts
+    as_liggghts = {"displacement_history": True, "limit_includes_damping": True, "rotate_rolling": False}
+    assert bed_hashes(tmp, "edem-as-liggghts", "edem", as_liggghts) == liggghts
+    assert bed_hashes(tmp, "liggghts-as-edem", "liggghts", {k: not v for k, v in as_liggghts.items()}) == edem
+    # a rule set to what the convention has already changes nothing
+    assert bed_hashes(tmp, "edem-as-edem", "edem", {"displacement_history": False}) == edem
+    singles = {}
+    for rule in RULES:
+        singles[rule] = bed_hashes(tmp, rule, "edem", {rule: as_liggghts[rule]})
+        first = next(k for k, (a, b) in enumerate(zip(singles[rule], edem)) if a != b)
+        report(f"edem with liggghts' {rule}: first differs from edem at step {first}")
+        assert singles[rule] not in (edem, liggghts), rule
+    assert len({tuple(h) for h in singles.values()}) == 3
+    # the trace keeps the rules in the scene text, and a resume takes them
+    info = run("info", os.path.join(tmp, "rotate_rolling.db"), cwd=tmp)[1]
+    assert "edem convention with rotate_rolling off" in info, info
 
 
 def test_scene_c_angular_velocity_after_tilt(tmp):

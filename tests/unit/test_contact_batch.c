@@ -7,8 +7,10 @@
 ** another width. Every other round gives all lanes one material pair, so
 ** that the law's path for a batch of one pair (parameters loaded once) is
 ** held to the same bits as its path that gathers them per lane. Each must give exactly the bits of dt_contact_law called
-** on the lane here, in this file's own scalar build, for every convention,
-** with and without rolling resistance, on lanes chosen to take every
+** on the lane here, in this file's own scalar build, for every combination
+** of the convention rules the law reads (the three conventions and the
+** five others a scene's convention_rules can choose), with and without
+** rolling resistance, on lanes chosen to take every
 ** select both ways (sliding and sticking, clamped and not, a zero spring, a
 ** spring along the normal, pairs with and without rolling, a zero rolling
 ** friction). The engine's results may then not depend on the vector width,
@@ -183,16 +185,19 @@ static void batch_equals_scalar_law(void)
     dt_pair_params params[PAIRS];
     fill_params(params);
     int slid = 0, stuck = 0, clamped = 0, rolling_limited = 0, compared = 0;
-    for (int convention = 0; convention < DT_CONVENTION_COUNT; convention++)
+    for (int combination = 0; combination < 8; combination++)
         for (int rolling = 0; rolling <= 1; rolling++) {
             dt_world world;
             memset(&world, 0, sizeof world);
-            world.convention = (dt_convention)convention;
+            world.rules = (dt_convention_rules){.damping_factor = SQRT_5_6,
+                                                .displacement_history = combination & 4,
+                                                .limit_includes_damping = combination & 2,
+                                                .rotate_rolling = combination & 1};
             world.params = params;
             world.dt = 2e-5;
             world.has_rolling = rolling;
-            const dt_convention_rules *rules = &dt_convention_table[convention];
-            uint64_t state = 12345u + 7u * (uint64_t)convention + (uint64_t)rolling;
+            const dt_convention_rules *rules = &world.rules;
+            uint64_t state = 12345u + 7u * (uint64_t)combination + (uint64_t)rolling;
             for (int round = 0; round < 40; round++) {
                 memset(&in_lanes, 0, sizeof in_lanes);
                 for (int l = 0; l < DT_BATCH_LANES; l++) fill_lane(&in_lanes, l, &state);
@@ -209,8 +214,9 @@ static void batch_equals_scalar_law(void)
                     for (int l = 0; l < DT_BATCH_LANES; l++) {
                         const char *field = "";
                         CHECK_MSG(lanes_equal(&reference, &batched, l, &field),
-                                  "%s, rolling %d, round %d, batches of %d: lane %d's %s differs from the scalar law",
-                                  dt_convention_name((dt_convention)convention), rolling, round, widths[wi], l, field);
+                                  "rules %d%d%d (history, limit, rolling), rolling %d, round %d, batches of %d: lane "
+                                  "%d's %s differs from the scalar law", (combination >> 2) & 1, (combination >> 1) & 1,
+                                  combination & 1, rolling, round, widths[wi], l, field);
                         compared++;
                     }
                 }

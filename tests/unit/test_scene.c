@@ -170,6 +170,26 @@ static void constant_gravity_and_nearly_perpendicular_axis(void)
     dt_scene_free(&s);
 }
 
+/* A rule named is set either way; a rule not named keeps the convention's. */
+static void loads_convention_rules(void)
+{
+    dt_scene s;
+    dt_error e;
+    CHECK_MSG(load_q(scene_with("'convention': 'liggghts', 'convention_rules': {'displacement_history': false, "
+                                "'rotate_rolling': true},", NULL, NULL, NULL), NULL, 0, NULL, &s, &e) == 0,
+              "%s", e.message);
+    CHECK(s.convention == DT_CONVENTION_LIGGGHTS);
+    CHECK(s.convention_rules.displacement_history == DT_RULE_OFF);
+    CHECK(s.convention_rules.limit_includes_damping == DT_RULE_OF_CONVENTION);
+    CHECK(s.convention_rules.rotate_rolling == DT_RULE_ON);
+    dt_scene_free(&s);
+    CHECK_MSG(load_q(scene_with(NULL, NULL, NULL, NULL), NULL, 0, NULL, &s, &e) == 0, "%s", e.message);
+    CHECK(s.convention_rules.displacement_history == DT_RULE_OF_CONVENTION &&
+          s.convention_rules.limit_includes_damping == DT_RULE_OF_CONVENTION &&
+          s.convention_rules.rotate_rolling == DT_RULE_OF_CONVENTION);
+    dt_scene_free(&s);
+}
+
 static void canonical_text_is_sorted_compact_and_reloads(void)
 {
     dt_scene s, again;
@@ -211,7 +231,7 @@ static void errors_unknown_keys(void)
                  "shear_modulus, youngs_modulus, poisson, density, rigid");
     EXPECT_ERROR(scene_with("'timestep': 1,", NULL, NULL, NULL),
                  "scene.json: timestep: unknown key; expected one of name, description, "
-                 "time_step, duration, integrator, convention, seed, skin, "
+                 "time_step, duration, integrator, convention, convention_rules, seed, skin, "
                  "allow_large_time_step, gravity, materials, interactions, particles, "
                  "walls, drawdown, output, validity, cases, case");
     EXPECT_ERROR(scene_with(NULL, NULL, NULL,
@@ -234,7 +254,7 @@ static void messages_stay_one_line(void)
 {
     EXPECT_ERROR(scene_with("'a\\nb': 1,", NULL, NULL, NULL),
                  "scene.json: a?b: unknown key; expected one of name, description, "
-                 "time_step, duration, integrator, convention, seed, skin, "
+                 "time_step, duration, integrator, convention, convention_rules, seed, skin, "
                  "allow_large_time_step, gravity, materials, interactions, particles, "
                  "walls, drawdown, output, validity, cases, case");
     EXPECT_ERROR("{'name': 'A', 'time_step': 'line\\none'}",
@@ -447,6 +467,14 @@ static void errors_unknown_names(void)
     EXPECT_ERROR(scene_with("'convention': 'EDEM',", NULL, NULL, NULL),
                  "scene.json: convention: unknown convention \"EDEM\"; expected one of "
                  "edem, pfc, liggghts");
+    EXPECT_ERROR(scene_with("'convention_rules': {'displacement_history': 1},", NULL, NULL, NULL),
+                 "scene.json: convention_rules.displacement_history: expected true or false, got 1");
+    EXPECT_ERROR(scene_with("'convention_rules': {'coulomb_limit': true},", NULL, NULL, NULL),
+                 "scene.json: convention_rules.coulomb_limit: unknown key; expected one of "
+                 "displacement_history, limit_includes_damping, rotate_rolling");
+    EXPECT_ERROR(scene_with("'convention_rules': ['displacement_history'],", NULL, NULL, NULL),
+                 "scene.json: convention_rules: expected an object of rules and true or false "
+                 "(displacement_history, limit_includes_damping, rotate_rolling), got an array of 1 element");
     EXPECT_ERROR(scene_with(NULL, NULL, "{'materials': ['glass', 'glass'], 'model': 'jkr',"
                             " 'restitution': 0.5, 'friction': 0}", NULL),
                  "scene.json: interactions[0].model: unknown model \"jkr\"; expected one of "
@@ -548,7 +576,7 @@ static void errors_real_file(void)
 
 DT_TESTS(DT_TEST(names_round_trip), DT_TEST(add_helpers_grow),
          DT_TEST(loads_scene_a_with_defaults), DT_TEST(loads_every_field),
-         DT_TEST(constant_gravity_and_nearly_perpendicular_axis),
+         DT_TEST(constant_gravity_and_nearly_perpendicular_axis), DT_TEST(loads_convention_rules),
          DT_TEST(canonical_text_is_sorted_compact_and_reloads),
          DT_TEST(errors_malformed_json), DT_TEST(errors_unknown_keys),
          DT_TEST(messages_stay_one_line),
