@@ -176,19 +176,26 @@ static int read_study(const dt_jctx *c, const json_t *root, const char *path, dt
     return 0;
 }
 
+int dt_study_parse(const char *text, size_t length, const char *name, dt_study *study, dt_error *err)
+{
+    memset(study, 0, sizeof *study);
+    json_error_t e;
+    json_t *root = json_loadb(text, length, JSON_REJECT_DUPLICATES, &e);
+    if (!root) return dt_fail(err, DT_ERR_INPUT, "%s:%d:%d: invalid JSON: %s", name, e.line, e.column, e.text);
+    dt_jctx c = {.file = name, .err = err};
+    int rc = json_is_object(root) ? read_study(&c, root, name, study)
+                                  : dt_jexpected(&c, "", "an object at the top level", root);
+    json_decref(root);
+    return rc;
+}
+
 int dt_study_load(const char *path, dt_study *study, dt_error *err)
 {
     memset(study, 0, sizeof *study);
     char *text;
     size_t length;
     if (dt_read_file(path, &text, &length, err)) return -1;
-    json_error_t e;
-    json_t *root = json_loadb(text, length, JSON_REJECT_DUPLICATES, &e);
+    int rc = dt_study_parse(text, length, path, study, err);
     free(text);
-    if (!root) return dt_fail(err, DT_ERR_INPUT, "%s:%d:%d: invalid JSON: %s", path, e.line, e.column, e.text);
-    dt_jctx c = {.file = path, .err = err};
-    int rc = json_is_object(root) ? read_study(&c, root, path, study)
-                                  : dt_jexpected(&c, "", "an object at the top level", root);
-    json_decref(root);
     return rc;
 }

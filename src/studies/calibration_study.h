@@ -5,6 +5,8 @@
 #ifndef DT_STUDIES_CALIBRATION_STUDY_H
 #define DT_STUDIES_CALIBRATION_STUDY_H
 
+#include <stddef.h>
+
 #include "demtrace/errors.h"
 #include "demtrace/scene.h"
 #include "studies/response_surface.h"
@@ -53,5 +55,9 @@ typedef struct dt_study {
 } dt_study;
 
 int dt_study_load(const char *path, dt_study *study, dt_error *err);
+/* The same from `length` bytes of text in memory (no NUL needed); `name`
+** stands for the file's path: the messages begin with it and "scene" is
+** resolved against its folder. */
+int dt_study_parse(const char *text, size_t length, const char *name, dt_study *study, dt_error *err);
 
 #endif
