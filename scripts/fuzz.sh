@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs one libFuzzer harness of tests/fuzz for a set time (docs/fuzzing.md):
 #
-#   scripts/fuzz.sh NAME SECONDS      NAME: scene, positions or trace
+#   scripts/fuzz.sh NAME SECONDS      NAME: scene, positions, trace or study
 #
 # Builds the harnesses with clang, ASan and UBSan in $DT_FUZZ_BUILD_DIR
 # (default build-fuzz), installing Debian's libFuzzer runtime when clang
@@ -13,10 +13,10 @@
 # regression case.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage="usage: scripts/fuzz.sh NAME SECONDS (NAME: scene, positions or trace)"
+usage="usage: scripts/fuzz.sh NAME SECONDS (NAME: scene, positions, trace or study)"
 [ $# -eq 2 ] || { echo "$usage" >&2; exit 2; }
 name=$1 seconds=$2
-case "$name" in scene|positions|trace) ;; *) echo "fuzz: unknown harness \"$name\"; $usage" >&2; exit 2;; esac
+case "$name" in scene|positions|trace|study) ;; *) echo "fuzz: unknown harness \"$name\"; $usage" >&2; exit 2;; esac
 [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz: SECONDS: expected a whole number >= 1, got \"$seconds\"" >&2; exit 2; }
 bash scripts/setup.sh
 

@@ -2,7 +2,7 @@
 # its committed corpus (suite unit, so the ASan+UBSan build does too); with
 # -Dfuzz=true and clang, the libFuzzer binaries are built as well
 # (scripts/fuzz.sh NAME SECONDS runs one).
-fuzz_harnesses = ['scene', 'positions', 'trace']
+fuzz_harnesses = ['scene', 'positions', 'trace', 'study']
 foreach h : fuzz_harnesses
   exe = executable('fuzz_corpus_' + h, files('fuzz_' + h + '.c', 'corpus_driver.c'),
     dependencies : demtrace_dep)
