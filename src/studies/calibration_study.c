@@ -176,17 +176,31 @@ static int read_study(const dt_jctx *c, const json_t *root, const char *path, dt
     return 0;
 }
 
+/* A message quotes the file's own text (a key, jansson's "near '...'"),
+** which may hold "\n" or other control characters: as the scene loader's,
+** it must stay one printable line. */
+static int one_line(dt_error *err)
+{
+    if (err)
+        for (char *p = err->message; *p; p++)
+            if ((unsigned char)*p < 0x20 || *p == 0x7f) *p = '?';
+    return -1;
+}
+
 int dt_study_parse(const char *text, size_t length, const char *name, dt_study *study, dt_error *err)
 {
     memset(study, 0, sizeof *study);
     json_error_t e;
     json_t *root = json_loadb(text, length, JSON_REJECT_DUPLICATES, &e);
-    if (!root) return dt_fail(err, DT_ERR_INPUT, "%s:%d:%d: invalid JSON: %s", name, e.line, e.column, e.text);
+    if (!root) {
+        dt_fail(err, DT_ERR_INPUT, "%s:%d:%d: invalid JSON: %s", name, e.line, e.column, e.text);
+        return one_line(err);
+    }
     dt_jctx c = {.file = name, .err = err};
     int rc = json_is_object(root) ? read_study(&c, root, name, study)
                                   : dt_jexpected(&c, "", "an object at the top level", root);
     json_decref(root);
-    return rc;
+    return rc ? one_line(err) : 0;
 }
 
 int dt_study_load(const char *path, dt_study *study, dt_error *err)

@@ -227,6 +227,10 @@ def test_calibrate_bad_study_files_name_the_file_the_key_and_what_was_expected(t
         ('{"scene": "collision.json",\n "parameters": [}', "study.json:2:17: invalid JSON: unexpected token near '}'"),
         (dict(STUDY, colour="red"), "study.json: colour: unknown key; expected one of description, scene, set, "
                                     "parameters, targets, coarse, fine"),
+        # a message quotes the file's text, which it shows as one printable line
+        ({"sce\nne": 1}, "study.json: sce?ne: unknown key; expected one of description, scene, set, "
+                         "parameters, targets, coarse, fine"),
+        ('[1,\x01]', "study.json:1:4: invalid JSON: invalid token near '?'"),
         ({k: v for k, v in STUDY.items() if k != "targets"},
          "study.json: targets: missing required key; expected an array of 1 to 8 target objects"),
         (dict(STUDY, parameters=[dict(STUDY["parameters"][0], max=0.01)]),
