@@ -68,6 +68,12 @@ static int read_parameter(const dt_jctx *c, const json_t *p, const char *path, d
         dt_jpath_key(child, path, "max");
         return dt_jfail(c, child, "expected a number above min (%.17g), got %.17g", out->min, out->max);
     }
+    /* the grid and the normalized parameters divide by the width */
+    if (!isfinite(out->max - out->min)) {
+        dt_jpath_key(child, path, "max");
+        return dt_jfail(c, child, "expected a range of finite width; max - min = %.17g - %.17g overflows",
+                        out->max, out->min);
+    }
     const json_t *paths;
     if (dt_jmember(c, p, path, "set", DT_REQUIRED, "an array of scene paths", &paths, child) < 0) return -1;
     size_t n = json_is_array(paths) ? json_array_size(paths) : 0;

@@ -235,6 +235,9 @@ def test_calibrate_bad_study_files_name_the_file_the_key_and_what_was_expected(t
          "study.json: targets: missing required key; expected an array of 1 to 8 target objects"),
         (dict(STUDY, parameters=[dict(STUDY["parameters"][0], max=0.01)]),
          "study.json: parameters[0].max: expected a number above min (0.050000000000000003), got 0.01"),
+        (dict(STUDY, parameters=[dict(STUDY["parameters"][0], min=-1e308, max=1e308)]),
+         "study.json: parameters[0].max: expected a range of finite width; max - min = 1e+308 - -1e+308 "
+         "overflows"),
         (dict(STUDY, fine={"runs": 3, "spacing": 0.5}),
          "study.json: fine.spacing: expected a number in (0, 0.5), got 0.5"),
         (dict(STUDY, coarse={"points": 4, "spacing": 0.1}),
