@@ -16,6 +16,10 @@ MATERIAL: pellets, ore. VARIANT:
   pfc-half-dt the same at half the scene's time step (the pellets' pfc run is stopped
               by its energy check at 2e-5 s)
   liggghts    the liggghts convention
+  liggghts-history, liggghts-limit, liggghts-rolling
+              edem with one of liggghts' three rules (convention_rules:
+              displacement_history, limit_includes_damping, rotate_rolling off):
+              which of its differences moves the bulk result
   clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
   nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
 
@@ -38,6 +42,10 @@ DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", 
 OUT = os.path.join(ROOT, "out", "bulk")
 DATA = os.path.join(ROOT, "docs", "data", "bulk-experiment.json")
 SNAPSHOT_EVERY = 20000
+# liggghts' rules where edem's differ (docs/conventions.md, "One rule at a time")
+LIGGGHTS_RULES = {"liggghts-history": ("displacement_history", True),
+                  "liggghts-limit": ("limit_includes_damping", True),
+                  "liggghts-rolling": ("rotate_rolling", False)}
 KPIS = ["mass_lower_compartment.end", "voidage.before_opening", "kinetic_energy_density.before_opening",
         "angle_of_repose.top.mean", "angle_of_repose.bottom.mean", "angle_of_repose.top.left",
         "angle_of_repose.top.right", "angle_of_repose.bottom.left", "angle_of_repose.bottom.right"]
@@ -85,14 +93,18 @@ def variant_args(material, variant):
         return ["--set", "convention=pfc", "--set", "time_step=1e-05"], "pfc, beta(e) unscaled, time step 1e-5 s"
     if variant == "liggghts":
         return ["--set", "convention=liggghts"], "liggghts"
+    if variant in LIGGGHTS_RULES:
+        rule, value = LIGGGHTS_RULES[variant]
+        return ["--set", "convention_rules=" + json.dumps({rule: value})], \
+            f"edem with liggghts' {rule} {'on' if value else 'off'}"
     if variant == "clamp":
         count = len(json.load(open(scene_path(material)))["interactions"])
         return [a for k in range(count) for a in ("--set", f"interactions[{k}].clamp_normal_force=true")], \
             "edem with clamp_normal_force"
     if variant.startswith("nondet-") and variant[7:].isdigit():
         return ["--nondeterministic"], f"non-deterministic, 2 threads, repetition {variant[7:]}"
-    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, pfc-half-dt, liggghts, clamp "
-                     "or nondet-K")
+    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, pfc-half-dt, liggghts, "
+                     f"{', '.join(LIGGGHTS_RULES)}, clamp or nondet-K")
 
 
 def fingerprint(material, extra):

@@ -8,7 +8,8 @@ import os
 import statistics
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "liggghts", "clamp"]
+VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "liggghts", "liggghts-history", "liggghts-limit",
+            "liggghts-rolling", "clamp"]
 SPREAD = [f"nondet-{k}" for k in range(1, 11)]
 COLUMNS = [("mass_lower_compartment.end", "mass below", "kg", "{:.2f}"),
            ("voidage.before_opening", "voidage", "", "{:.3f}"),
