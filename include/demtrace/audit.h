@@ -38,6 +38,9 @@ typedef struct dt_audit_options {
     ** the same trace (src/studies/audit_mpi.h). */
     int ranks[DT_AUDIT_MAX_RANKS];
     int rank_count;                   /* 0: no list, as {1} */
+    int ranks_timeout;                /* s a run on ranks may take before it is stopped
+                                      ** and reported failed; 0: 10 x the slowest run
+                                      ** in this process + 60 s */
     const char *demtrace_path;        /* the demtrace command mpirun starts (the
                                       ** command line's: its own binary); needed
                                       ** with a rank count above 1 */

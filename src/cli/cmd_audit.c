@@ -39,6 +39,9 @@ const char dt_cmd_audit_usage[] =
     "  --threads LIST     thread counts, e.g. 1,2,4,8 (default 1,2)\n"
     "  --ranks LIST       MPI rank counts, e.g. 1,2,4 (default 1: the runs in this\n"
     "                     process, made whether listed or not, the reference)\n"
+    "  --ranks-timeout S  seconds a run on ranks may take before mpirun is stopped and\n"
+    "                     the run reported failed (default 10 x the slowest run in\n"
+    "                     this process + 60)\n"
     "  --repeat K         runs of each combination (default 1)\n"
     "  --modes LIST       det, nondet or det,nondet (default det,nondet)\n"
     "  --trace FILE       the study's trace (default SCENE-NAME-audit.db)\n"
@@ -109,7 +112,7 @@ int dt_cmd_audit(int argc, char **argv)
 {
     const char *threads = "1,2", *ranks = "1", *modes = "det,nondet", *trace = NULL, *case_name = NULL,
                *perturb = NULL;
-    int repeat = 1, steps = 0, stride = 0;
+    int repeat = 1, steps = 0, stride = 0, ranks_timeout = 0;
     bool force = false;
     dt_arg_list sets = {.count = 0};
     const dt_arg table[] = {
@@ -118,7 +121,7 @@ int dt_cmd_audit(int argc, char **argv)
         {"--modes", DT_ARG_STRING, &modes, 0},     {"--trace", DT_ARG_STRING, &trace, 0},
         {"--force", DT_ARG_FLAG, &force, 0},       {"--case", DT_ARG_STRING, &case_name, 0},
         {"--set", DT_ARG_LIST, &sets, 0},          {"--steps", DT_ARG_COUNT, &steps, 1},
-        {"--hash-stride", DT_ARG_COUNT, &stride, 1},
+        {"--hash-stride", DT_ARG_COUNT, &stride, 1}, {"--ranks-timeout", DT_ARG_COUNT, &ranks_timeout, 1},
         {"--perturb", DT_ARG_STRING, &perturb, 0},
     };
     const char *positional[1];
@@ -131,6 +134,7 @@ int dt_cmd_audit(int argc, char **argv)
         return dt_args_expected("audit", "a scene file");
     dt_audit_options o = {.scene_path = positional[0], .case_name = case_name, .repeat = repeat,
                           .force = force, .steps = (uint64_t)steps, .hash_stride = (uint32_t)stride,
+                          .ranks_timeout = ranks_timeout,
                           .perturb = perturb};
     if (parse_counts("--threads", threads, DT_MAX_THREADS, o.threads, DT_AUDIT_MAX_THREADS, &o.thread_count, &err) ||
         parse_ranks(ranks, &o, &err) || parse_modes(modes, &o, &err))

@@ -13,11 +13,15 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 extern char **environ;
@@ -39,12 +43,29 @@ int dt_find_program(const char *name, char *out, size_t size)
     return -1;
 }
 
-/* Everything the child writes until every writer has closed the pipe: the
-** first DT_CHILD_OUTPUT_MAX bytes kept, the rest dropped. */
-static int read_output(int fd, dt_bytes *kept, bool *cut)
+static double now_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Everything the child writes until every writer has closed the pipe, or
+** until `deadline` (monotonic seconds; 0: none) passes: the first
+** DT_CHILD_OUTPUT_MAX bytes kept, the rest dropped. 1 at the deadline. */
+static int read_output(int fd, double deadline, dt_bytes *kept, bool *cut)
 {
     unsigned char chunk[4096];
     for (;;) {
+        if (deadline > 0) {
+            double left = deadline - now_seconds();
+            if (left <= 0) return 1;
+            struct pollfd p = {.fd = fd, .events = POLLIN};
+            int ready = poll(&p, 1, (int)ceil(left * 1000.0));
+            if (ready < 0 && errno == EINTR) continue;
+            if (ready < 0) return -1;
+            if (ready == 0) return 1;
+        }
         ssize_t n = read(fd, chunk, sizeof chunk);
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) return n == 0 ? 0 : -1;
@@ -55,7 +76,40 @@ static int read_output(int fd, dt_bytes *kept, bool *cut)
     }
 }
 
-int dt_child_run(char *const argv[], dt_child_result *out, dt_error *err)
+/* Whether the child ended by `deadline` (monotonic seconds): 1 ended (its
+** status in *status), 0 not yet, -1 error. */
+static int ended_by(pid_t child, double deadline, int *status)
+{
+    for (;;) {
+        pid_t ended = waitpid(child, status, WNOHANG);
+        if (ended == child) return 1;
+        if (ended < 0 && errno != EINTR) return -1;
+        if (now_seconds() >= deadline) return 0;
+        nanosleep(&(struct timespec){.tv_nsec = 20 * 1000 * 1000}, NULL);
+    }
+}
+
+/* The child's end: waited for, or at the deadline (0: none) told to end
+** and, DT_CHILD_GRACE seconds later, made to. A child stopped so may leave
+** a grandchild holding the pipe; the pipe is no longer read by then, so it
+** cannot hold the caller. */
+static int wait_for(pid_t child, double deadline, bool *timed_out, int *status)
+{
+    if (deadline > 0) {
+        int ended = ended_by(child, deadline, status);
+        if (ended != 0) return ended < 0 ? -1 : 0;
+        *timed_out = true;
+        kill(child, SIGTERM);
+        ended = ended_by(child, now_seconds() + DT_CHILD_GRACE, status);
+        if (ended != 0) return ended < 0 ? -1 : 0;
+        kill(child, SIGKILL);
+    }
+    while (waitpid(child, status, 0) < 0)
+        if (errno != EINTR) return -1;
+    return 0;
+}
+
+int dt_child_run(char *const argv[], double time_limit, dt_child_result *out, dt_error *err)
 {
     memset(out, 0, sizeof *out);
     int pipe_fds[2];
@@ -76,15 +130,15 @@ int dt_child_run(char *const argv[], dt_child_result *out, dt_error *err)
         return dt_fail(err, DT_ERR_IO, "%s: cannot start it: %s", argv[0], strerror(spawned));
     }
     dt_bytes kept = {0};
-    int read_rc = read_output(pipe_fds[0], &kept, &out->output_cut);
+    double deadline = time_limit > 0 ? now_seconds() + time_limit : 0;
+    int read_rc = read_output(pipe_fds[0], deadline, &kept, &out->output_cut);
     close(pipe_fds[0]);
     int status;
-    while (waitpid(child, &status, 0) < 0)
-        if (errno != EINTR) {
-            dt_bytes_free(&kept);
-            return dt_fail(err, DT_ERR_INTERNAL, "%s: cannot wait for it: %s", argv[0], strerror(errno));
-        }
-    if (read_rc || dt_bytes_append(&kept, "", 1)) {
+    if (wait_for(child, deadline, &out->timed_out, &status)) {
+        dt_bytes_free(&kept);
+        return dt_fail(err, DT_ERR_INTERNAL, "%s: cannot wait for it: %s", argv[0], strerror(errno));
+    }
+    if (read_rc < 0 || dt_bytes_append(&kept, "", 1)) {
         dt_bytes_free(&kept);
         return dt_fail(err, DT_ERR_INTERNAL, "%s: cannot read its output", argv[0]);
     }

@@ -29,12 +29,19 @@ typedef struct dt_child_result {
     char *output;       /* standard output and error, NUL-terminated, at most
                         ** DT_CHILD_OUTPUT_MAX bytes of it (malloc'd) */
     bool output_cut;    /* it wrote more than was kept */
+    bool timed_out;     /* it was stopped at the time limit (then signalled) */
 } dt_child_result;
 
 /* Run argv[0] (a path, as dt_find_program gives) with argv (NULL-ended) and
-** this process's environment until it ends. -1 with err when it could not
-** be started; otherwise 0, whatever its exit status. */
-int dt_child_run(char *const argv[], dt_child_result *out, dt_error *err);
+** this process's environment until it ends, or for at most `time_limit`
+** seconds (0: no limit): then it is sent SIGTERM, and SIGKILL if it has not
+** ended DT_CHILD_GRACE seconds later. -1 with err when it could not be
+** started; otherwise 0, whatever its exit status. */
+int dt_child_run(char *const argv[], double time_limit, dt_child_result *out, dt_error *err);
+
+/* Seconds between SIGTERM and SIGKILL at the time limit: mpirun, told to
+** end, stops its ranks first. */
+#define DT_CHILD_GRACE 10.0
 void dt_child_result_free(dt_child_result *result);
 
 #endif

@@ -40,6 +40,7 @@ typedef struct audit_run {
     char names[MAX_KPIS][DT_NAME_MAX * 2];
     double values[MAX_KPIS];
     char failure[512];         /* a run on ranks that did not complete: why; else "" */
+    double time_limit;         /* s, a run on ranks */
     /* against the reference run */
     bool agrees;
     uint64_t first_difference, compared;
@@ -126,7 +127,8 @@ static int run_on_ranks(const audit_plan *plan, audit_run *run, bool first, dt_e
 {
     (void)first;
     dt_audit_mpi_run made;
-    if (dt_audit_mpi_run_one(plan->o, plan->mpirun, run->ranks, run->threads, &made, err)) return -1;
+    if (dt_audit_mpi_run_one(plan->o, plan->mpirun, run->ranks, run->threads, run->time_limit, &made, err))
+        return -1;
     run->id = made.id;
     run->seconds = made.seconds;
     snprintf(run->failure, sizeof run->failure, "%s", made.failure);
@@ -375,6 +377,11 @@ int dt_audit(const dt_audit_options *o, FILE *report, dt_error *err)
             for (int k = 0; k < o->repeat && rc == 0; k++, r++) {
                 runs[r] = (audit_run){.ranks = blocks[b].ranks, .threads = o->threads[t], .repetition = k,
                                       .nondeterministic = blocks[b].nondeterministic};
+                /* the runs in this process come first and say how long a run takes */
+                double slowest = 0;
+                for (int q = 0; q < r; q++)
+                    if (runs[q].ranks == 1) slowest = fmax(slowest, runs[q].seconds);
+                runs[r].time_limit = o->ranks_timeout > 0 ? o->ranks_timeout : 10.0 * slowest + 60.0;
                 rc = make_run(&plan, &runs[r], r == 0, err);
             }
     char *text = NULL;

@@ -180,7 +180,7 @@ static void how_it_ended(const dt_child_result *r, char *out, size_t size)
 }
 
 int dt_audit_mpi_run_one(const dt_audit_options *o, const char *mpirun, int ranks, int threads,
-                         dt_audit_mpi_run *out, dt_error *err)
+                         double time_limit, dt_audit_mpi_run *out, dt_error *err)
 {
     memset(out, 0, sizeof *out);
     int64_t before, after;
@@ -193,11 +193,14 @@ int dt_audit_mpi_run_one(const dt_audit_options *o, const char *mpirun, int rank
     dt_child_result result;
     double started = dt_monotonic_seconds();
     dt_error spawn_err = {0};
-    bool started_it = dt_child_run(argv.items, &result, &spawn_err) == 0;
+    bool started_it = dt_child_run(argv.items, time_limit, &result, &spawn_err) == 0;
     out->seconds = dt_monotonic_seconds() - started;
     int rc = last_run(o->trace_path, &after, err);
     if (rc == 0 && after > before) out->id = after;
     if (rc == 0 && !started_it) snprintf(out->failure, sizeof out->failure, "%.500s", spawn_err.message);
+    else if (rc == 0 && result.timed_out)
+        snprintf(out->failure, sizeof out->failure, "mpirun had not ended after %.0f s (--ranks-timeout), so it "
+                 "was stopped", time_limit);
     else if (rc == 0 && (result.signalled || result.exit_status != 0))
         how_it_ended(&result, out->failure, sizeof out->failure);
     else if (rc == 0 && !out->id)

@@ -37,9 +37,11 @@ typedef struct dt_audit_mpi_run {
 } dt_audit_mpi_run;
 
 /* One deterministic run of the audit's scene on `ranks` ranks x `threads`
-** threads into its trace (which exists). 0, whether the run completed or
-** failed (out->failure); -1 with err when the trace cannot be read. */
+** threads into its trace (which exists), stopped after `time_limit`
+** seconds (a hung mpirun or rank must not hold the audit for ever). 0,
+** whether the run completed or failed (out->failure); -1 with err when the
+** trace cannot be read. */
 int dt_audit_mpi_run_one(const dt_audit_options *o, const char *mpirun, int ranks, int threads,
-                         dt_audit_mpi_run *out, dt_error *err);
+                         double time_limit, dt_audit_mpi_run *out, dt_error *err);
 
 #endif

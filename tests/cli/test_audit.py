@@ -10,6 +10,7 @@ import os
 import shutil
 import sqlite3
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 import clitest  # noqa: E402
@@ -186,7 +187,7 @@ def test_audit_reports_a_run_on_ranks_that_fails(tmp):
     audit = ["audit", scene("bench-bed.json"), *BED, "--steps", "20", "--ranks", "1,2", "--threads", "1",
              "--modes", "det"]
     refusal = ("command line: --set nosuch.key: no such key; the top level has name, description, time_step, "
-               "duration, integrator, convention, convention_rules, seed, skin, gravity, materials, interactions, walls, particles, "
+               "duration, integrator, convention, seed, skin, gravity, materials, interactions, walls, particles, "
                "output")
     # rank 0 refuses its command line: mpirun ends the job with status 2
     broken = launcher(tmp, "broken", f'exec {shutil.which("mpirun")} "$@" --set nosuch.key=1')
@@ -210,6 +211,26 @@ def test_audit_reports_a_run_on_ranks_that_fails(tmp):
     report(rows(out)[1][4])
 
 
+def test_audit_stops_a_run_on_ranks_that_does_not_end(tmp):
+    # a hung mpirun must not hold the audit for ever: at --ranks-timeout it
+    # is sent SIGTERM, and SIGKILL 10 s later if it ignores that
+    need_mpi()
+    audit = ["audit", scene("bench-bed.json"), *BED, "--steps", "20", "--ranks", "1,2", "--threads", "1",
+             "--modes", "det", "--ranks-timeout", "1"]
+    stopped = "failed: mpirun had not ended after 1 s (--ranks-timeout), so it was stopped"
+    for name, body, longest in (("hangs", "exec sleep 300", 8), ("deaf", "trap '' TERM\nwhile :; do sleep 1; done", 20)):
+        hung = launcher(tmp, name, body)
+        started = time.monotonic()
+        code, out, err = run(*audit, "--trace", f"{name}.db", cwd=tmp, check=False,
+                             env=dict(MPI_ENV, DEMTRACE_MPIRUN=hung))
+        seconds = time.monotonic() - started
+        report(f"{name}: the audit ended after {seconds:.1f} s")
+        assert code == 1, f"exit status {code}: {err.strip()}"
+        assert rows(out) == [("1", 1, 1, "det", "all 21 equal"), ("-", 2, 1, "det", stopped)], out
+        assert err.startswith("demtrace audit: the run on 2 ranks x 1 thread failed (mpirun had not ended"), err
+        assert seconds < longest, seconds
+
+
 def test_audit_ranks_bad_arguments(tmp):
     def refused(args, message, env=None):
         code, _, err = run("audit", scene("C-rolling-slope.json"), "--steps", "10", *args, "--trace", "t.db", cwd=tmp,
@@ -220,6 +241,7 @@ def test_audit_ranks_bad_arguments(tmp):
     for value in ("0", "-2", "x", "2.5", "1,1025", ",".join(str(k) for k in range(1, 18))):
         refused(["--ranks", value], f'{listed} "{value}"')
     refused(["--ranks", ""], 'demtrace audit: --ranks: expected a list, got ""')
+    refused(["--ranks-timeout", "0"], 'demtrace audit: --ranks-timeout: expected a whole number >= 1, got "0"')
     refused(["--ranks", "1,2,2"], 'demtrace audit: --ranks: 2 is listed twice in "1,2,2"; expected each rank count '
                                   "once (--repeat K makes K runs of each)")
     refused(["--ranks", "2", "--perturb", "5:0:x"], "demtrace audit: --perturb: not with runs on 2 ranks (demtrace run "
