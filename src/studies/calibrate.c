@@ -133,23 +133,121 @@ static const study_run *nearest_fine_run(const calibration *c, const double *uni
     return nearest;
 }
 
+/* Where the fine runs lie: their count, mean, and the directions in which
+** they do not yet spread (unit vectors). */
+typedef struct fine_spread {
+    int runs, flat_count;
+    double mean[DT_SURFACE_MAX_DIMS];
+    double flat[DT_SURFACE_MAX_DIMS][DT_SURFACE_MAX_DIMS];
+} fine_spread;
+
+/* Eigenvalues and eigenvectors (columns of v) of the symmetric a, by
+** Jacobi rotations: a is at most 3 x 3, so a few sweeps reach rounding. */
+static void symmetric_eigen(int n, double a[DT_SURFACE_MAX_DIMS][DT_SURFACE_MAX_DIMS], double *values,
+                            double v[DT_SURFACE_MAX_DIMS][DT_SURFACE_MAX_DIMS])
+{
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) v[i][j] = i == j;
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = 0;
+        for (int p = 0; p < n; p++)
+            for (int q = p + 1; q < n; q++) off += a[p][q] * a[p][q];
+        if (off < 1e-30) break;
+        for (int p = 0; p < n; p++)
+            for (int q = p + 1; q < n; q++) {
+                if (a[p][q] == 0) continue;
+                double theta = 0.5 * atan2(2 * a[p][q], a[q][q] - a[p][p]);
+                double cs = cos(theta), sn = sin(theta);
+                for (int k = 0; k < n; k++) {  /* a = a G, then G^T a */
+                    double kp = a[k][p], kq = a[k][q];
+                    a[k][p] = cs * kp - sn * kq;
+                    a[k][q] = sn * kp + cs * kq;
+                }
+                for (int k = 0; k < n; k++) {
+                    double pk = a[p][k], qk = a[q][k];
+                    a[p][k] = cs * pk - sn * qk;
+                    a[q][k] = sn * pk + cs * qk;
+                }
+                for (int k = 0; k < n; k++) {
+                    double kp = v[k][p], kq = v[k][q];
+                    v[k][p] = cs * kp - sn * kq;
+                    v[k][q] = sn * kp + cs * kq;
+                }
+            }
+    }
+    for (int i = 0; i < n; i++) values[i] = a[i][i];
+}
+
+/* A direction is flat when the fine runs' variance along it is below
+** (spacing / 5)^2: runs placed the spacing apart on a simplex have at least
+** (spacing / 4)^2 along every direction (P = 3; more for P = 1, 2), so
+** below it they lie near a line or a plane, along which a fitted plane's
+** slope is the noise's. */
+static fine_spread spread_of_fine_runs(const calibration *c)
+{
+    int dims = c->study.parameter_count;
+    fine_spread s = {0};
+    for (int k = 0; k < c->run_count; k++)
+        if (c->runs[k].stage == FINE) {
+            for (int d = 0; d < dims; d++) s.mean[d] += c->runs[k].unit[d];
+            s.runs++;
+        }
+    if (s.runs == 0) return s;
+    for (int d = 0; d < dims; d++) s.mean[d] /= s.runs;
+    double cov[DT_SURFACE_MAX_DIMS][DT_SURFACE_MAX_DIMS] = {{0}};
+    for (int k = 0; k < c->run_count; k++)
+        if (c->runs[k].stage == FINE)
+            for (int i = 0; i < dims; i++)
+                for (int j = 0; j < dims; j++)
+                    cov[i][j] += (c->runs[k].unit[i] - s.mean[i]) * (c->runs[k].unit[j] - s.mean[j]) / s.runs;
+    double values[DT_SURFACE_MAX_DIMS], vectors[DT_SURFACE_MAX_DIMS][DT_SURFACE_MAX_DIMS];
+    symmetric_eigen(dims, cov, values, vectors);
+    double least = c->study.fine_spacing / 5;
+    for (int e = 0; e < dims; e++)
+        if (values[e] < least * least) {
+            for (int d = 0; d < dims; d++) s.flat[s.flat_count][d] = vectors[d][e];
+            s.flat_count++;
+        }
+    return s;
+}
+
+/* Whether a run at `unit` would be too near the fine runs: nearer than the
+** spacing to one of them, or, while they do not spread in every
+** direction, nearer than the spacing to the line or plane they lie on
+** (its distance along their flat directions). */
+static bool too_near(const calibration *c, const fine_spread *s, const double *unit)
+{
+    double spacing = c->study.fine_spacing, distance;
+    if (s->runs == 0) return false;
+    if (nearest_fine_run(c, unit, &distance) && distance < spacing) return true;
+    double off = 0;
+    for (int f = 0; f < s->flat_count; f++) {
+        double along = 0;
+        for (int d = 0; d < c->study.parameter_count; d++) along += (unit[d] - s->mean[d]) * s->flat[f][d];
+        off += along * along;
+    }
+    return s->flat_count > 0 && off < spacing * spacing;
+}
+
 /* The model's minimum on a grid over the unit box (2001, 201 or 51 points
 ** per axis for 1, 2 or 3 parameters: a resolution far below any
-** parameter's noise, at a cost of microseconds), among the points at least
-** `apart` from every fine run; INFINITY when there is none. */
-static double surface_minimum(const calibration *c, double apart, double *best)
+** parameter's noise, at a cost of microseconds), among the points not
+** too near the fine runs when `spaced`; INFINITY when no point is (best
+** then the box's first corner). */
+static double surface_minimum(const calibration *c, bool spaced, double *best)
 {
     int dims = c->study.parameter_count;
     int per_axis = dims == 1 ? 2001 : dims == 2 ? 201 : 51;
     long total = 1;
     for (int d = 0; d < dims; d++) total *= per_axis;
+    fine_spread s = spread_of_fine_runs(c);
     double lowest = INFINITY;
+    for (int d = 0; d < dims; d++) best[d] = 0;
     for (long k = 0; k < total; k++) {
         double unit[DT_SURFACE_MAX_DIMS];
         long rest = k;
         for (int d = 0; d < dims; d++, rest /= per_axis) unit[d] = (double)(rest % per_axis) / (per_axis - 1);
-        double distance;
-        if (apart > 0 && nearest_fine_run(c, unit, &distance) && distance < apart) continue;
+        if (spaced && too_near(c, &s, unit)) continue;
         double j = predicted_objective(c, unit);
         if (j < lowest) {
             lowest = j;
@@ -422,7 +520,8 @@ static void update_models(calibration *c)
                 c->correction[t] = (dt_surface){.dims = dims, .order = 0, .terms = 1};
         if (planes && (n < dims + 1 || dt_surface_fit(&c->fine_plane[t], dims, 1, p, y, n))) planes = false;
     }
-    c->trusted = planes;
+    /* a plane through runs on a line has the noise's slope across it */
+    c->trusted = planes && spread_of_fine_runs(c).flat_count == 0;
 }
 
 /* What places the next fine run after `made` of them, for the report. */
@@ -430,7 +529,9 @@ static const char *model_name(const calibration *c, int made)
 {
     if (c->trusted) return "fine runs' plane";
     if (made == 0) return "surface";
-    return c->correction[0].order == 1 ? "surface + plane" : "surface + level";
+    for (int t = 0; t < c->study.target_count; t++)
+        if (c->correction[t].order != 1) return "surface + level";
+    return "surface + plane";
 }
 
 static int fine_stage(calibration *c, dt_error *err)
@@ -439,23 +540,25 @@ static int fine_stage(calibration *c, dt_error *err)
     snprintf(c->stopped, sizeof c->stopped, "its run budget was spent");
     for (int k = 0; k < c->study.fine_runs; k++) {
         double unit[DT_SURFACE_MAX_DIMS], distance;
-        double predicted = surface_minimum(c, 0, unit);
-        nearest_fine_run(c, unit, &distance);
+        double predicted = surface_minimum(c, false, unit);
         bool spaced = false;
-        if (distance < 1e-3) {
+        if (spacing > 0 && !c->trusted) {
+            /* the runs that are to determine the plane are kept apart, and
+            ** off the line or plane of those before */
+            fine_spread s = spread_of_fine_runs(c);
+            if (too_near(c, &s, unit)) {
+                predicted = surface_minimum(c, true, unit);
+                if (!isfinite(predicted)) {
+                    snprintf(c->stopped, sizeof c->stopped, "no point of the box lies the spacing away from the "
+                             "fine runs");
+                    break;
+                }
+                spaced = true;
+            }
+        } else if (nearest_fine_run(c, unit, &distance) && distance < 1e-3) {
             snprintf(c->stopped, sizeof c->stopped, "the %s's minimum is a point already run",
                      c->trusted ? "fine runs' plane" : "corrected surface");
             break;
-        }
-        /* the runs that are to determine the plane are kept apart */
-        if (spacing > 0 && !c->trusted && distance < spacing) {
-            predicted = surface_minimum(c, spacing, unit);
-            if (!isfinite(predicted)) {
-                snprintf(c->stopped, sizeof c->stopped, "no point of the box lies the spacing away from every "
-                         "fine run");
-                break;
-            }
-            spaced = true;
         }
         study_run *r = &c->runs[c->run_count++];
         *r = (study_run){.stage = FINE, .number = k + 1, .predicted = predicted};
@@ -599,7 +702,7 @@ static char *write_report(const calibration *c)
     } else {
         best = best_run(c, COARSE);
         double unit[DT_SURFACE_MAX_DIMS];
-        double j = surface_minimum(c, 0, unit);
+        double j = surface_minimum(c, false, unit);
         fputs("\nno fine stage (--coarse-only); the surface's minimum:", f);
         for (int p = 0; p < s->parameter_count; p++)
             fprintf(f, " %s=%.6g", s->parameters[p].name,

@@ -84,11 +84,13 @@ def test_calibrate_corrects_a_biased_coarse_stage_with_few_fine_runs(tmp):
     assert len(stored) == 1 and stored[0][0] == out
 
 
-def fine_table(text):
-    """The fine stage's rows of a report: (e, model) per run."""
+def fine_table(text, parameters=1):
+    """The fine stage's rows of a report: (parameter values, model) per run."""
     table = text.split("fine stage:")[1].split("\n  the fine runs' planes")[0].split("\n  corrections")[0]
     rows_ = [line.split() for line in table.splitlines()[2:] if line.strip()]
-    return [(float(r[2]), " ".join(r[6:-2]).rstrip(",")) for r in rows_]
+    values = [tuple(float(v) for v in r[2:2 + parameters]) for r in rows_]
+    models = [" ".join(r[2 + parameters + 3:-2]).rstrip(",") for r in rows_]
+    return [(v[0] if parameters == 1 else v, m) for v, m in zip(values, models)]
 
 
 def test_calibrate_keeps_fine_runs_apart_until_they_determine_a_plane_then_trusts_it(tmp):
@@ -113,6 +115,33 @@ def test_calibrate_keeps_fine_runs_apart_until_they_determine_a_plane_then_trust
         "--quiet", cwd=tmp)
     rebound = read_csv(os.path.join(tmp, "v.csv"))["particle[1].vx"][-1]
     assert abs(rebound - 0.3) <= 0.002, rebound
+
+
+def test_calibrate_spreads_the_fine_runs_off_the_line_of_those_before(tmp):
+    # the rebound barely depends on the friction of a head-on collision, so
+    # the model puts every run at one friction: three runs on a line, whose
+    # plane would take its friction slope from rounding. The third is placed
+    # the spacing off the line of the first two instead.
+    write(tmp, "collision.json", COLLISION)
+    target = {k: v for k, v in STUDY["targets"][0].items() if k != "noise"}
+    friction = {"name": "mu", "set": ["interactions[0].friction"], "min": 0.05, "max": 0.5}
+    write(tmp, "study.json", dict(STUDY, targets=[target], parameters=STUDY["parameters"] + [friction],
+                                  fine={"runs": 6, "spacing": 0.1}))
+    _, out, _ = calibrate(tmp)
+    fine = fine_table(out, parameters=2)
+    report("fine runs ((e, mu), model): " + "; ".join(f"({e:.6g}, {mu:.6g}) {m}" for (e, mu), m in fine))
+    spans = [0.55, 0.45]
+    units = [[(v - lo) / span for v, lo, span in zip(point, (0.05, 0.05), spans)] for point, _ in fine]
+    for a in range(3):
+        for b in range(a):
+            assert max(abs(x - y) for x, y in zip(units[a], units[b])) >= 0.1 - 1e-9, (a, b, units)
+    # the third run's distance from the line through the first two
+    (x1, y1), (x2, y2), (x3, y3) = units[:3]
+    off = abs((x2 - x1) * (y3 - y1) - (y2 - y1) * (x3 - x1)) / ((x2 - x1) ** 2 + (y2 - y1) ** 2) ** 0.5
+    report(f"run 3 lies {off:.3f} off the line of runs 1 and 2 (normalized)")
+    assert off >= 0.1 - 0.01, off
+    assert fine[2][1].endswith("spaced") and fine[3][1] == "fine runs' plane", fine
+    assert abs(calibrated_value(out) - 0.3) < 0.003, out
 
 
 def test_calibrate_run_again_takes_every_run_from_its_trace(tmp):
