@@ -18,8 +18,9 @@ MATERIAL: pellets, ore. VARIANT:
   liggghts    the liggghts convention
   liggghts-history, liggghts-limit, liggghts-rolling
               edem with one of liggghts' three rules (convention_rules:
-              displacement_history, limit_includes_damping, rotate_rolling off):
-              which of its differences moves the bulk result
+              displacement_history on, limit_includes_damping on, rotate_rolling
+              off): which of its differences moves the bulk result (the scene's
+              convention must be edem)
   clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
   nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
 

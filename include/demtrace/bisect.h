@@ -99,7 +99,8 @@ typedef struct dt_run_summary {
     char path[1024];
     int64_t run;
     char scene[2 * DT_NAME_MAX + 4];  /* "name / case" */
-    char integrator[32], convention[32];
+    char integrator[32];
+    char convention[160];      /* "edem convention", with the rules its scene sets */
     int threads;
     bool nondeterministic;
     double time_step;                 /* s */

@@ -237,6 +237,11 @@ const char *dt_convention_name(dt_convention convention);
 ** displacement_history on, rotate_rolling off" (every rule it names,
 ** whether or not that is the convention's own). */
 const char *dt_scene_convention_text(const dt_scene *scene, char *out, size_t size);
+/* The same for a recorded run: its convention and the convention_rules of
+** its canonical scene text (NULL, or a text that does not parse: none),
+** without loading the scene. */
+const char *dt_scene_text_convention_text(const char *canonical_text, dt_convention convention, char *out,
+                                          size_t size);
 const char *dt_integrator_name(dt_integrator_kind integrator);
 const char *dt_model_name(dt_model_kind model);
 /* Name to enum; -1 when unknown. */

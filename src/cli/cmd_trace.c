@@ -126,26 +126,13 @@ int dt_cmd_resume(int argc, char **argv)
     return 0;
 }
 
-/* The run's convention with the rules its scene sets otherwise; the
-** recorded name alone when its scene text is not there or does not load. */
-static const char *run_convention(dt_trace *trace, const dt_trace_run_info *r, char *out, size_t size)
-{
-    snprintf(out, size, "%s convention", dt_convention_name(r->convention));
-    dt_scene scene;
-    dt_error ignored = {0};
-    if (r->scene_text && dt_trace_load_scene(trace, r, &scene, &ignored) == 0) {
-        dt_scene_convention_text(&scene, out, size);
-        dt_scene_free(&scene);
-    }
-    return out;
-}
-
-static void print_run(dt_trace *trace, const dt_trace_run_info *r)
+static void print_run(const dt_trace_run_info *r)
 {
     char convention[160];
     printf("run %" PRId64 ": %s%s%s, %s, %s, %d thread%s, %s\n", r->id, r->scene_name,
            r->case_name[0] ? " / " : "", r->case_name, dt_integrator_name(r->integrator),
-           run_convention(trace, r, convention, sizeof convention), r->options.threads,
+           dt_scene_text_convention_text(r->scene_text, r->convention, convention, sizeof convention),
+           r->options.threads,
            r->options.threads == 1 ? "" : "s",
            r->options.nondeterministic ? "non-deterministic" : "deterministic");
     printf("  %d particles, %d walls, dt %.6g s, duration %.6g s\n", r->particle_count,
@@ -177,7 +164,7 @@ int dt_cmd_info(int argc, char **argv)
     for (int k = 0; rc == 0 && k < count; k++) {
         dt_trace_run_info info;
         rc = dt_trace_run_info_read(trace, ids[k], &info, &err);
-        if (rc == 0) print_run(trace, &info);
+        if (rc == 0) print_run(&info);
         dt_trace_run_info_free(&info);
     }
     if (rc == 0) free(ids);

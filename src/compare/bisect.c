@@ -35,7 +35,7 @@ void dt_run_summary_fill(dt_run_summary *s, const dt_rerun *r)
     snprintf(s->scene, sizeof s->scene, "%s%s%s", i->scene_name, i->case_name[0] ? " / " : "",
              i->case_name);
     snprintf(s->integrator, sizeof s->integrator, "%s", dt_integrator_name(i->integrator));
-    snprintf(s->convention, sizeof s->convention, "%s", dt_convention_name(i->convention));
+    dt_scene_text_convention_text(i->scene_text, i->convention, s->convention, sizeof s->convention);
     s->threads = i->options.threads;
     s->nondeterministic = i->options.nondeterministic;
     s->time_step = i->time_step;

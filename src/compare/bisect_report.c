@@ -11,7 +11,7 @@
 
 static void print_run(FILE *to, const char *label, const dt_run_summary *s)
 {
-    fprintf(to, "%s: %s run %" PRId64 ": %s, %s, %s convention, %d thread%s, %s, dt %.6g s, %d particle%s, "
+    fprintf(to, "%s: %s run %" PRId64 ": %s, %s, %s, %d thread%s, %s, dt %.6g s, %d particle%s, "
             "last step %" PRIu64 ", hash stride %u, snapshots every %" PRIu64 " (%s)\n", label, s->path,
             s->run, s->scene, s->integrator, s->convention, s->threads, s->threads == 1 ? "" : "s",
             s->nondeterministic ? "non-deterministic" : "deterministic", s->time_step, s->particles,

@@ -39,7 +39,7 @@ DT_VECTOR_CLONES(extern, dt_batch_pair_geometry, (dt_contact_batch *b), (b))
     }
 }
 
-/* The law in every lane, for constant (convention, eepa, rolling).
+/* The law in every lane, for constant (rules, eepa, rolling).
 ** uniform: every lane has lane 0's material pair, whose parameters are
 ** then loaded once instead of gathered per lane from the table (a gather
 ** is a scalar load per lane and field: 1.0 M of the settled bench bed's
@@ -113,6 +113,8 @@ __attribute__((always_inline)) static inline bool one_pair(const dt_contact_batc
 ** and a scene's convention_rules may choose any other. The four (eepa,
 ** rolling) kernels of one combination: */
 #define DT_BATCH_LAWS(H, L, R)                                                                  \
+    /* damping_factor stays 0: the law never reads it (world.c folds the    \
+    ** row's into the pair parameters) */                                   \
     static const dt_convention_rules rules_##H##L##R = {                                       \
         .displacement_history = H, .limit_includes_damping = L, .rotate_rolling = R};          \
     DT_BATCH_LAW(law_##H##L##R##_hertz, rules_##H##L##R, false, false)                         \

@@ -9,7 +9,7 @@
 ** the step and with the same code: the listed contacts that touch
 ** (dt_touches, dt_gather_wall), gathered into a batch's lanes
 ** (engine/contact_gather.h), the pair geometry and the world's law for its
-** convention and models (engine/contact_batch.h) over them. Every input
+** convention rules and models (engine/contact_batch.h) over them. Every input
 ** is the one the kernel reads, so every result is the kernel's bits, and
 ** the kernel's order of adding them reproduces each particle's total
 ** (tests/cli/test_vtk.py checks exactly that against the step's force

@@ -48,7 +48,7 @@
 **
 ** One kernel set per (eepa, rolling) combination is instantiated with
 ** constant flags; the law is looked up at each evaluation from the world's
-** convention and flags (contact_batch.c, a table).
+** convention rules and flags (contact_batch.c, a table).
 **
 ** On a step the trace will hash, each worker also appends the canonical
 ** record of every live contact it owns to its own buffer, in list order;

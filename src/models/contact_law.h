@@ -59,7 +59,8 @@ typedef struct dt_contact_memory {
 } dt_contact_memory;
 
 /* `eepa`, `rolling` and the rules are compile-time constants at the call
-** site (engine/contact_batch.c compiles a kernel per convention); the
+** site (engine/contact_batch.c compiles a kernel per combination of the
+** rules); the
 ** per-pair options are selects, not branches (see vec3.h), so that the law
 ** vectorises over a batch of contacts without EEPA. */
 __attribute__((always_inline)) static inline void dt_contact_law(const dt_pair_params *pp,

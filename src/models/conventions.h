@@ -6,9 +6,11 @@
 ** normal force: that is a per-interaction option of the scene
 ** (clamp_normal_force), off by default in every code.
 **
-** A header, not a source file: the force kernels are compiled once per row
-** (engine/contact_batch.c), and the compiler must see the row's values to
-** drop the code a convention does not use.
+** A header, not a source file, so that engine/world.c (the damping factor
+** into the pair parameters, the row's rules with the scene's
+** convention_rules into the world) and demtrace convert read one table.
+** The force kernels are compiled once per combination of the rules the law
+** reads (engine/contact_batch.c), not per row.
 */
 #ifndef DT_MODELS_CONVENTIONS_H
 #define DT_MODELS_CONVENTIONS_H

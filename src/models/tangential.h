@@ -44,7 +44,8 @@ __attribute__((always_inline)) static inline double dt_tangential_force(const dt
     dt_tangential_part(history, n, projected);
     for (int c = 0; c < 3; c++) history[c] = projected[c];
     double spring[3] = {-k_t * history[0], -k_t * history[1], -k_t * history[2]};
-    double limit = rules->limit_includes_damping ? limit_total : limit_elastic;
+    /* limit_elastic can be a rounding below 0 under EEPA (F_el - F_min) */
+    double limit = rules->limit_includes_damping ? limit_total : (limit_elastic > 0.0 ? limit_elastic : 0.0);
     double spring2 = dt_dot3(spring, spring);
     bool slides = spring2 > limit * limit;
     double ratio = limit / sqrt(spring2);

@@ -32,17 +32,19 @@ const char *const dt_model_names[DT_MODEL_COUNT] = {
     [DT_MODEL_EEPA] = "eepa",
 };
 
+const char *const dt_rule_names[DT_RULE_COUNT + 1] = {"displacement_history", "limit_includes_damping",
+                                                     "rotate_rolling", NULL};
+
 const char *dt_scene_convention_text(const dt_scene *scene, char *out, size_t size)
 {
-    const char *names[] = {"displacement_history", "limit_includes_damping", "rotate_rolling"};
     const dt_rule_choice choices[] = {scene->convention_rules.displacement_history,
                                       scene->convention_rules.limit_includes_damping,
                                       scene->convention_rules.rotate_rolling};
     int used = snprintf(out, size, "%s convention", dt_convention_name(scene->convention));
     const char *joint = " with ";
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < DT_RULE_COUNT; k++) {
         if (choices[k] == DT_RULE_OF_CONVENTION || used < 0 || (size_t)used >= size) continue;
-        used += snprintf(out + used, size - (size_t)used, "%s%s %s", joint, names[k],
+        used += snprintf(out + used, size - (size_t)used, "%s%s %s", joint, dt_rule_names[k],
                          choices[k] == DT_RULE_ON ? "on" : "off");
         joint = ", ";
     }

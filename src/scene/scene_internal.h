@@ -13,6 +13,9 @@
 #define DT_MODEL_COUNT 2
 
 extern const char *const dt_convention_names[DT_CONVENTION_COUNT];
+/* The keys of "convention_rules", in the order of dt_rule_overrides. */
+#define DT_RULE_COUNT 3
+extern const char *const dt_rule_names[DT_RULE_COUNT + 1];
 extern const char *const dt_integrator_names[DT_INTEGRATOR_COUNT];
 extern const char *const dt_model_names[DT_MODEL_COUNT];
 

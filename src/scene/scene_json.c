@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "scene/overrides.h"
+#include "scene/scene_internal.h"
 #include "scene/scene_load.h"
 #include "scene/text.h"
 
@@ -213,6 +214,25 @@ static const load_step steps[] = {
     dt_load_output,       dt_load_validity,  dt_check_materials_in_use,
     dt_make_particles,    dt_check_output,
 };
+
+const char *dt_scene_text_convention_text(const char *canonical_text, dt_convention convention, char *out,
+                                          size_t size)
+{
+    dt_scene scene;
+    dt_scene_init(&scene);
+    scene.convention = convention;
+    dt_rule_choice *choices[DT_RULE_COUNT] = {&scene.convention_rules.displacement_history,
+                                              &scene.convention_rules.limit_includes_damping,
+                                              &scene.convention_rules.rotate_rolling};
+    json_t *root = canonical_text ? json_loads(canonical_text, 0, NULL) : NULL;
+    const json_t *rules = json_object_get(root, "convention_rules");
+    for (int k = 0; k < DT_RULE_COUNT; k++) {
+        const json_t *rule = json_object_get(rules, dt_rule_names[k]);
+        if (json_is_boolean(rule)) *choices[k] = json_is_true(rule) ? DT_RULE_ON : DT_RULE_OFF;
+    }
+    json_decref(root);
+    return dt_scene_convention_text(&scene, out, size);
+}
 
 bool dt_scene_texts_same_run(const char *a, const char *b)
 {

@@ -13,8 +13,6 @@
 
 static const char *const gravity_segment_keys[] = {"from", "g", NULL};
 static const char *const output_keys[] = {"kpi_every", "kpis", NULL};
-static const char *const rule_keys[] = {"displacement_history", "limit_includes_damping", "rotate_rolling",
-                                        NULL};
 
 /* "convention_rules": {"displacement_history": true, ...}, each key
 ** optional: one rule of the convention's row set otherwise, so that a run
@@ -28,14 +26,14 @@ static int read_convention_rules(dt_load *l)
     if (dt_jv_type(c, rules, path, JSON_OBJECT,
                    "an object of rules and true or false (displacement_history, limit_includes_damping, "
                    "rotate_rolling)") < 0 ||
-        dt_jcheck_keys(c, rules, path, rule_keys) < 0)
+        dt_jcheck_keys(c, rules, path, dt_rule_names) < 0)
         return -1;
     dt_rule_choice *choices[] = {&l->scene->convention_rules.displacement_history,
                                  &l->scene->convention_rules.limit_includes_damping,
                                  &l->scene->convention_rules.rotate_rolling};
-    for (int k = 0; rule_keys[k]; k++) {
+    for (int k = 0; k < DT_RULE_COUNT; k++) {
         bool on;
-        int present = dt_jbool(c, rules, path, rule_keys[k], DT_OPTIONAL, &on);
+        int present = dt_jbool(c, rules, path, dt_rule_names[k], DT_OPTIONAL, &on);
         if (present < 0) return -1;
         if (present > 0) *choices[k] = on ? DT_RULE_ON : DT_RULE_OFF;
     }

@@ -156,8 +156,9 @@ static int read_study(const dt_jctx *c, const json_t *root, const char *path, dt
 {
     char scene[512], fine_path[DT_JPATH_MAX], coarse_path[DT_JPATH_MAX];
     const json_t *fine, *coarse;
-    /* a spacing of half the range or more leaves no room for P + 1 runs */
-    const dt_range spacing = {0, 0.5, true, true};
+    /* from a first fine run at the box's centre no point lies half the
+    ** range or more away */
+    const dt_range spacing = {.lo = 0, .hi = 0.5, .lo_open = true, .hi_open = true};
     if (dt_jcheck_keys(c, root, "", top_keys) ||
         dt_jstring(c, root, "", "scene", DT_REQUIRED, scene, sizeof scene) < 0 ||
         read_sets(c, root, "", &s->common) < 0 ||

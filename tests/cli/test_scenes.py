@@ -223,6 +223,9 @@ def test_convention_rules_one_at_a_time_compose_the_conventions(tmp):
     # the trace keeps the rules in the scene text, and a resume takes them
     info = run("info", os.path.join(tmp, "rotate_rolling.db"), cwd=tmp)[1]
     assert "edem convention with rotate_rolling off" in info, info
+    # and bisect names the two laws it compares
+    out = run("bisect", "edem.db", "rotate_rolling.db", cwd=tmp, check=False)[1]
+    assert "edem convention, 1 thread" in out and "edem convention with rotate_rolling off, 1 thread" in out, out
 
 
 def test_scene_c_angular_velocity_after_tilt(tmp):

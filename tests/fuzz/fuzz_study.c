@@ -62,8 +62,8 @@ static void check_study(const dt_study *s)
         fuzz_require(q->path_count >= 1 && q->path_count <= DT_STUDY_MAX_PATHS, "parameter %d: %d paths", p,
                      q->path_count);
         for (int k = 0; k < q->path_count; k++) check_text("a parameter's path", q->paths[k], sizeof q->paths[k], false);
-        fuzz_require(isfinite(q->min) && isfinite(q->max) && q->min < q->max, "parameter %d: min %g, max %g", p,
-                     q->min, q->max);
+        fuzz_require(isfinite(q->min) && isfinite(q->max) && q->min < q->max && isfinite(q->max - q->min),
+                     "parameter %d: min %g, max %g", p, q->min, q->max);
     }
 
     fuzz_require(s->target_count >= 1 && s->target_count <= DT_STUDY_MAX_TARGETS, "%d targets", s->target_count);
