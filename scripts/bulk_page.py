@@ -134,6 +134,30 @@ def material_section(data, material, out):
         out.append("")
 
 
+def ordering_section(data, out):
+    """The source's ordering of the two materials (the ore keeps more mass
+    up and has the steeper top heap), held to the edem rows of both."""
+    finished = {k: r for k, r in data.items() if "kpi" in r}
+    rows = {m: finished.get(f"{m}/edem") for m in ("pellets", "ore")}
+    out.append("## The source's ordering of the materials\n")
+    if not all(rows.values()):
+        missing = " and ".join(m for m, r in rows.items() if not r)
+        out.append(f"Not yet measured: the edem row of the {missing} is still to run.\n")
+        return
+    mass, top = "mass_lower_compartment.end", "angle_of_repose.top.mean"
+    through = {m: r["kpi"][mass] / SOURCE[m]["total"] for m, r in rows.items()}
+    source = {m: sum(SOURCE[m][mass]) / 2 / SOURCE[m]["total"] for m in rows}
+    angle = {m: r["kpi"][top] for m, r in rows.items()}
+    source_angle = {m: sum(SOURCE[m][top]) / 2 for m in rows}
+    holds = lambda yes: "holds" if yes else "**does not hold**"  # noqa: E731
+    out.append(f"- The ore keeps more mass up: {100 * through['ore']:.0f} % of it goes through against "
+               f"{100 * through['pellets']:.0f} % of the pellets (the source: {100 * source['ore']:.0f} % against "
+               f"{100 * source['pellets']:.0f} %): {holds(through['ore'] < through['pellets'])}.")
+    out.append(f"- The ore's top heap is steeper: θ_top {angle['ore']:.1f}° against {angle['pellets']:.1f}° "
+               f"(the source: {source_angle['ore']:g}° against {source_angle['pellets']:g}°): "
+               f"{holds(angle['ore'] > angle['pellets'])}.\n")
+
+
 def write(data, path):
     out = ["# The bulk experiment: the source's Tables 7–8 on demtrace", "",
            f"Made by `/usr/bin/python3 scripts/bulk_experiment.py page` on "
@@ -145,6 +169,7 @@ def write(data, path):
         out.append(open(notes).read().rstrip() + "\n")
     for material in ("pellets", "ore"):
         material_section(data, material, out)
+    ordering_section(data, out)
     for name in ("pellets", "ore"):
         report = os.path.join(ROOT, "docs", "data", f"calibrate-{name}.txt")
         if os.path.exists(report):

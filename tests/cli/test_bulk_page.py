@@ -68,6 +68,21 @@ def test_page_a_stopped_run_is_not_within_the_spread(tmp):
             "scheduling spread in every KPI it has") in page(tmp, data)
 
 
+def test_page_holds_the_materials_to_the_sources_ordering(tmp):
+    pellets = row(27.1, 0.42, 25.5, 27.5)
+    text = page(tmp, {"pellets/edem": pellets})
+    assert "Not yet measured: the edem row of the ore is still to run." in text, text
+    # 19.25 of 43.9 kg through (44 %) against 27.1 of 36.1 (75 %); 52 against 25.5 degrees
+    text = page(tmp, {"pellets/edem": pellets, "ore/edem": row(19.25, 0.46, 52.0, 40.0)})
+    assert ("- The ore keeps more mass up: 44 % of it goes through against 75 % of the pellets (the source: 44 % "
+            "against 75 %): holds.") in text, text
+    assert ("- The ore's top heap is steeper: θ_top 52.0° against 25.5° (the source: 52° against 25.5°): "
+            "holds.") in text, text
+    # an ore that flows more than the pellets, as the spec's ore without rolling friction did
+    text = page(tmp, {"pellets/edem": pellets, "ore/edem": row(36.0, 0.44, 23.4, 34.2)})
+    assert "82 % of it goes through against 75 % of the pellets" in text and text.count("**does not hold**") == 2, text
+
+
 def test_fingerprint_follows_the_scene_file_and_the_arguments(tmp):
     scene = os.path.join(tmp, "scenes", "D-drawdown-pellets.json")
     os.makedirs(os.path.dirname(scene))
