@@ -110,6 +110,12 @@ def material_section(data, material, out):
         out.append("| scheduling: max − min | " +
                    " | ".join(cell(s[2] if s else None, f) for (k, _, _, f), s in zip(COLUMNS, spreads.values()))
                    + " | | |")
+    elif spread_rows:
+        # one run is a value, not yet a spread
+        r = spread_rows[0]
+        out.append(f"| scheduling: the one non-deterministic 2-thread run so far (of 10) | " +
+                   " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS) +
+                   f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 2..10 |")
     else:
         out.append(f"| scheduling spread | " + " | ".join("not run" for _ in COLUMNS) +
                    f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 1..10 |")

@@ -68,6 +68,13 @@ def test_page_a_stopped_run_is_not_within_the_spread(tmp):
             "scheduling spread in every KPI it has") in page(tmp, data)
 
 
+def test_page_shows_one_scheduling_run_as_a_value_not_a_spread(tmp):
+    text = page(tmp, {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0)})
+    assert ("| scheduling: the one non-deterministic 2-thread run so far (of 10) | 25.80 | 0.456 | 0.002 | 29.0 | "
+            "31.0 | | `scripts/bulk_experiment.py run pellets nondet-K`, K = 2..10 |") in text, text
+    assert "Verdict per convention" not in text and "standard deviation" not in text, text
+
+
 def test_page_holds_the_materials_to_the_sources_ordering(tmp):
     pellets = row(27.1, 0.42, 25.5, 27.5)
     text = page(tmp, {"pellets/edem": pellets})
