@@ -16,9 +16,10 @@ import sys
 
 import clitest
 
-# the clones common/vector_clones.h makes: NAME_avx2 and NAME_avx512 (gcc may
+# the clones common/vector_clones.h makes of the laws (one per combination
+# HLR of the three convention rules): NAME_avx2 and NAME_avx512 (gcc may
 # add ".constprop.N" when it specialises them)
-LAW = re.compile(r"^[0-9a-f]+ <((?:edem|pfc|liggghts)_hertz(?:_rolling)?_avx(?:2|512))(?:\.constprop\.\d+)?>:$")
+LAW = re.compile(r"^[0-9a-f]+ <(law_[01]{3}_hertz(?:_rolling)?_avx(?:2|512))(?:\.constprop\.\d+)?>:$")
 
 
 def test_batch_laws_are_vector_loops(tmp):
