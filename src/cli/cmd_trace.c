@@ -126,13 +126,28 @@ int dt_cmd_resume(int argc, char **argv)
     return 0;
 }
 
-static void print_run(const dt_trace_run_info *r)
+/* "2 MPI ranks x " for a run made under mpirun (its event "parallel",
+** src/parallel/session.c), else "". */
+static const char *run_ranks(dt_trace *trace, const dt_trace_run_info *r, char *out, size_t size)
 {
-    char convention[160];
-    printf("run %" PRId64 ": %s%s%s, %s, %s, %d thread%s, %s\n", r->id, r->scene_name,
+    char *message = NULL;
+    dt_error ignored = {0};
+    int ranks = 0;
+    out[0] = '\0';
+    if (dt_trace_read_event(trace, r->id, "parallel", &message, &ignored) == 1 &&
+        sscanf(message, "%d MPI ranks", &ranks) == 1 && ranks > 0)
+        snprintf(out, size, "%d MPI rank%s x ", ranks, ranks == 1 ? "" : "s");
+    free(message);
+    return out;
+}
+
+static void print_run(dt_trace *trace, const dt_trace_run_info *r)
+{
+    char convention[160], ranks[32];
+    printf("run %" PRId64 ": %s%s%s, %s, %s, %s%d thread%s, %s\n", r->id, r->scene_name,
            r->case_name[0] ? " / " : "", r->case_name, dt_integrator_name(r->integrator),
            dt_scene_text_convention_text(r->scene_text, r->convention, convention, sizeof convention),
-           r->options.threads,
+           run_ranks(trace, r, ranks, sizeof ranks), r->options.threads,
            r->options.threads == 1 ? "" : "s",
            r->options.nondeterministic ? "non-deterministic" : "deterministic");
     printf("  %d particles, %d walls, dt %.6g s, duration %.6g s\n", r->particle_count,
@@ -164,7 +179,7 @@ int dt_cmd_info(int argc, char **argv)
     for (int k = 0; rc == 0 && k < count; k++) {
         dt_trace_run_info info;
         rc = dt_trace_run_info_read(trace, ids[k], &info, &err);
-        if (rc == 0) print_run(&info);
+        if (rc == 0) print_run(trace, &info);
         dt_trace_run_info_free(&info);
     }
     if (rc == 0) free(ids);

@@ -98,6 +98,9 @@ def test_drawdown_pour_on_1_to_4_ranks_equals_serial(tmp):
         events = rows(trace, "SELECT kind, message FROM events WHERE kind LIKE 'parallel%' ORDER BY id")
         assert [k for k, _ in events] == ["parallel", "parallel_volume"], (events, proc.stderr)
         assert f"{ranks} MPI ranks x {threads} threads" in events[0][1], events
+        info = run("info", trace)[1]
+        shown = f"{ranks} MPI rank{'s' if ranks > 1 else ''} x {threads} thread{'s' if threads > 1 else ''}, "
+        assert shown in info, info
         checked.append(f"{ranks}x{threads}")
         if ranks == 4:
             volume = events[1][1]
