@@ -121,8 +121,13 @@ def material_section(data, material, out):
                    f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 1..10 |")
     out.append("")
     if base and any(spreads.values()):
+        n = max(s[3] for s in spreads.values() if s)
+        # a range of few runs is narrower than that of ten: the verdict says so
+        provisional = (f" **Provisional: from {n} of the {len(SPREAD)} runs**, whose max − min can only "
+                       "widen as the others come in, so a difference called beyond it may yet fall within it."
+                       if n < len(SPREAD) else "")
         out.append("Verdict per convention (a difference from edem beyond the scheduling runs' max − min is "
-                   "one thread scheduling alone does not move):\n")
+                   f"one thread scheduling alone does not move).{provisional}\n")
         for v, r in differences(rows, base):
             beyond = []
             for k, name, unit, f in COLUMNS:

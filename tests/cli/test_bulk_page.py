@@ -44,7 +44,12 @@ def test_page_differences_spread_and_verdicts(tmp):
     assert "| scheduling: max − min | 0.40 | 0.000 | 0 | 2.0 | 2.0 | | |" in text, text
     assert ("- **liggghts**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
             "θ_bot (+3.0 against a spread of 2.0)") in text, text
+    assert "**Provisional: from 3 of the 10 runs**, whose max − min can only widen" in text, text
     assert "| clamp | not run |" in text, text
+    # with all ten the verdict stands as it is
+    ten = dict(data, **{f"pellets/nondet-{k}": row(26.0, 0.456, 30.0, 32.0) for k in range(4, 11)})
+    text = page(tmp, ten)
+    assert "Verdict per convention" in text and "Provisional" not in text, text
     # commands are shown relative to the repository
     assert "`demtrace run scenes/D-drawdown-pellets.json --threads 1`" in text, text
     # the ore cannot have the clamp
