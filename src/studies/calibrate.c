@@ -16,9 +16,10 @@
 **      already run, or when a run's objective is within the targets'
 **      scheduling noise.
 **      With a spacing (the study's fine.spacing), no fine run is placed
-**      nearer than it to another, since nearer runs differ by their noise
-**      more than by their parameters, until the fine runs determine a
-**      plane per KPI; from then on that plane alone is the model: the full
+**      nearer than it to another, or to the line or plane of those before,
+**      since nearer runs differ by their noise more than by their
+**      parameters, until the fine runs spread in every direction and
+**      determine a plane per KPI; from then on that plane alone is the model: the full
 **      runs are trusted over the reduced box, whose curvature can hold the
 **      search at its own minimum.
 ** The objective is J = sum over targets of w ((y - target) / tolerance)^2;
@@ -232,22 +233,21 @@ static bool too_near(const calibration *c, const fine_spread *s, const double *u
 /* The model's minimum on a grid over the unit box (2001, 201 or 51 points
 ** per axis for 1, 2 or 3 parameters: a resolution far below any
 ** parameter's noise, at a cost of microseconds), among the points not
-** too near the fine runs when `spaced`; INFINITY when no point is (best
-** then the box's first corner). */
-static double surface_minimum(const calibration *c, bool spaced, double *best)
+** too near the fine runs of `spread` (NULL: all points); INFINITY when no
+** point is (best then the box's first corner). */
+static double surface_minimum(const calibration *c, const fine_spread *spread, double *best)
 {
     int dims = c->study.parameter_count;
     int per_axis = dims == 1 ? 2001 : dims == 2 ? 201 : 51;
     long total = 1;
     for (int d = 0; d < dims; d++) total *= per_axis;
-    fine_spread s = spread_of_fine_runs(c);
     double lowest = INFINITY;
     for (int d = 0; d < dims; d++) best[d] = 0;
     for (long k = 0; k < total; k++) {
         double unit[DT_SURFACE_MAX_DIMS];
         long rest = k;
         for (int d = 0; d < dims; d++, rest /= per_axis) unit[d] = (double)(rest % per_axis) / (per_axis - 1);
-        if (spaced && too_near(c, &s, unit)) continue;
+        if (spread && too_near(c, spread, unit)) continue;
         double j = predicted_objective(c, unit);
         if (j < lowest) {
             lowest = j;
@@ -540,14 +540,14 @@ static int fine_stage(calibration *c, dt_error *err)
     snprintf(c->stopped, sizeof c->stopped, "its run budget was spent");
     for (int k = 0; k < c->study.fine_runs; k++) {
         double unit[DT_SURFACE_MAX_DIMS], distance;
-        double predicted = surface_minimum(c, false, unit);
+        double predicted = surface_minimum(c, NULL, unit);
         bool spaced = false;
         if (spacing > 0 && !c->trusted) {
             /* the runs that are to determine the plane are kept apart, and
             ** off the line or plane of those before */
             fine_spread s = spread_of_fine_runs(c);
             if (too_near(c, &s, unit)) {
-                predicted = surface_minimum(c, true, unit);
+                predicted = surface_minimum(c, &s, unit);
                 if (!isfinite(predicted)) {
                     snprintf(c->stopped, sizeof c->stopped, "no point of the box lies the spacing away from the "
                              "fine runs");
@@ -702,7 +702,7 @@ static char *write_report(const calibration *c)
     } else {
         best = best_run(c, COARSE);
         double unit[DT_SURFACE_MAX_DIMS];
-        double j = surface_minimum(c, false, unit);
+        double j = surface_minimum(c, NULL, unit);
         fputs("\nno fine stage (--coarse-only); the surface's minimum:", f);
         for (int p = 0; p < s->parameter_count; p++)
             fprintf(f, " %s=%.6g", s->parameters[p].name,
