@@ -35,17 +35,23 @@ const char *const dt_model_names[DT_MODEL_COUNT] = {
 const char *const dt_rule_names[DT_RULE_COUNT + 1] = {"displacement_history", "limit_includes_damping",
                                                      "rotate_rolling", NULL};
 
+dt_rule_choice *dt_rule_choice_of(dt_rule_overrides *o, int k)
+{
+    dt_rule_choice *fields[DT_RULE_COUNT] = {&o->displacement_history, &o->limit_includes_damping,
+                                             &o->rotate_rolling};
+    return fields[k];
+}
+
 const char *dt_scene_convention_text(const dt_scene *scene, char *out, size_t size)
 {
-    const dt_rule_choice choices[] = {scene->convention_rules.displacement_history,
-                                      scene->convention_rules.limit_includes_damping,
-                                      scene->convention_rules.rotate_rolling};
+    dt_rule_overrides rules = scene->convention_rules;
     int used = snprintf(out, size, "%s convention", dt_convention_name(scene->convention));
     const char *joint = " with ";
     for (int k = 0; k < DT_RULE_COUNT; k++) {
-        if (choices[k] == DT_RULE_OF_CONVENTION || used < 0 || (size_t)used >= size) continue;
+        dt_rule_choice choice = *dt_rule_choice_of(&rules, k);
+        if (choice == DT_RULE_OF_CONVENTION || used < 0 || (size_t)used >= size) continue;
         used += snprintf(out + used, size - (size_t)used, "%s%s %s", joint, dt_rule_names[k],
-                         choices[k] == DT_RULE_ON ? "on" : "off");
+                         choice == DT_RULE_ON ? "on" : "off");
         joint = ", ";
     }
     return out;

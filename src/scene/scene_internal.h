@@ -16,6 +16,8 @@ extern const char *const dt_convention_names[DT_CONVENTION_COUNT];
 /* The keys of "convention_rules", in the order of dt_rule_overrides. */
 #define DT_RULE_COUNT 3
 extern const char *const dt_rule_names[DT_RULE_COUNT + 1];
+/* The field of rule k (dt_rule_names[k]) in o. */
+dt_rule_choice *dt_rule_choice_of(dt_rule_overrides *o, int k);
 extern const char *const dt_integrator_names[DT_INTEGRATOR_COUNT];
 extern const char *const dt_model_names[DT_MODEL_COUNT];
 

@@ -221,14 +221,12 @@ const char *dt_scene_text_convention_text(const char *canonical_text, dt_convent
     dt_scene scene;
     dt_scene_init(&scene);
     scene.convention = convention;
-    dt_rule_choice *choices[DT_RULE_COUNT] = {&scene.convention_rules.displacement_history,
-                                              &scene.convention_rules.limit_includes_damping,
-                                              &scene.convention_rules.rotate_rolling};
     json_t *root = canonical_text ? json_loads(canonical_text, 0, NULL) : NULL;
     const json_t *rules = json_object_get(root, "convention_rules");
     for (int k = 0; k < DT_RULE_COUNT; k++) {
         const json_t *rule = json_object_get(rules, dt_rule_names[k]);
-        if (json_is_boolean(rule)) *choices[k] = json_is_true(rule) ? DT_RULE_ON : DT_RULE_OFF;
+        if (json_is_boolean(rule))
+            *dt_rule_choice_of(&scene.convention_rules, k) = json_is_true(rule) ? DT_RULE_ON : DT_RULE_OFF;
     }
     json_decref(root);
     return dt_scene_convention_text(&scene, out, size);

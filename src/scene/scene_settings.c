@@ -23,19 +23,17 @@ static int read_convention_rules(dt_load *l)
     char path[DT_JPATH_MAX];
     const json_t *rules;
     if (dt_jmember(c, l->root, "", "convention_rules", DT_OPTIONAL, "", &rules, path) <= 0) return 0;
-    if (dt_jv_type(c, rules, path, JSON_OBJECT,
-                   "an object of rules and true or false (displacement_history, limit_includes_damping, "
-                   "rotate_rolling)") < 0 ||
+    char names[128], what[192];
+    dt_jlist(names, sizeof names, dt_rule_names, DT_RULE_COUNT);
+    snprintf(what, sizeof what, "an object of rules and true or false (%s)", names);
+    if (dt_jv_type(c, rules, path, JSON_OBJECT, what) < 0 ||
         dt_jcheck_keys(c, rules, path, dt_rule_names) < 0)
         return -1;
-    dt_rule_choice *choices[] = {&l->scene->convention_rules.displacement_history,
-                                 &l->scene->convention_rules.limit_includes_damping,
-                                 &l->scene->convention_rules.rotate_rolling};
     for (int k = 0; k < DT_RULE_COUNT; k++) {
         bool on;
         int present = dt_jbool(c, rules, path, dt_rule_names[k], DT_OPTIONAL, &on);
         if (present < 0) return -1;
-        if (present > 0) *choices[k] = on ? DT_RULE_ON : DT_RULE_OFF;
+        if (present > 0) *dt_rule_choice_of(&l->scene->convention_rules, k) = on ? DT_RULE_ON : DT_RULE_OFF;
     }
     return 0;
 }
