@@ -203,6 +203,12 @@ int dt_trace_read_kpi_final(dt_trace *trace, int64_t run, const char *name, doub
 ** "parallel"), malloc'd: 1 found, 0 none (*message NULL), -1 error. */
 int dt_trace_read_event(dt_trace *trace, int64_t run, const char *kind, char **message, dt_error *err);
 
+/* The rank count of a run made under mpirun, from its event "parallel"
+** ("R MPI ranks x T threads, ...", src/parallel/session.c): 1 found (into
+** *ranks), 0 none (a run in one process, or an event of another form),
+** -1 error. */
+int dt_trace_read_ranks(dt_trace *trace, int64_t run, int *ranks, dt_error *err);
+
 /* Load the run's scene from its canonical text (dt_scene_free it). */
 int dt_trace_load_scene(dt_trace *trace, const dt_trace_run_info *info, dt_scene *scene,
                         dt_error *err);

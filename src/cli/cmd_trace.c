@@ -130,14 +130,11 @@ int dt_cmd_resume(int argc, char **argv)
 ** src/parallel/session.c), else "". */
 static const char *run_ranks(dt_trace *trace, const dt_trace_run_info *r, char *out, size_t size)
 {
-    char *message = NULL;
     dt_error ignored = {0};
-    int ranks = 0;
+    int ranks;
     out[0] = '\0';
-    if (dt_trace_read_event(trace, r->id, "parallel", &message, &ignored) == 1 &&
-        sscanf(message, "%d MPI ranks", &ranks) == 1 && ranks > 0)
+    if (dt_trace_read_ranks(trace, r->id, &ranks, &ignored) == 1)
         snprintf(out, size, "%d MPI rank%s x ", ranks, ranks == 1 ? "" : "s");
-    free(message);
     return out;
 }
 

@@ -132,15 +132,14 @@ static int check_record(const char *path, int64_t run, int ranks, char *failure,
     dt_trace *trace = dt_trace_open(path, err);
     if (!trace) return -1;
     dt_trace_run_info info;
-    char *event = NULL;
     int rc = dt_trace_run_info_read(trace, run, &info, err);
     if (rc == 0) {
-        int found = dt_trace_read_event(trace, run, "parallel", &event, err);
         int recorded = 0;
+        int found = dt_trace_read_ranks(trace, run, &recorded, err);
         if (found < 0) rc = -1;
         else if (strcmp(info.status, "completed") != 0)
             snprintf(failure, size, "run %lld's status is \"%s\"", (long long)run, info.status);
-        else if (!found || sscanf(event, "%d MPI ranks", &recorded) != 1)
+        else if (!found)
             snprintf(failure, size, "run %lld records no MPI ranks (no event \"parallel\"): mpirun did not make "
                      "its copies of demtrace one MPI job; expected Open MPI's mpirun, the MPI this build has",
                      (long long)run);
@@ -148,7 +147,6 @@ static int check_record(const char *path, int64_t run, int ranks, char *failure,
             snprintf(failure, size, "run %lld ran on %d ranks, not %d", (long long)run, recorded, ranks);
         dt_trace_run_info_free(&info);
     }
-    free(event);
     dt_trace_close(trace);
     return rc;
 }

@@ -412,6 +412,15 @@ int dt_trace_read_event(dt_trace *trace, int64_t run, const char *kind, char **m
     return row;
 }
 
+int dt_trace_read_ranks(dt_trace *trace, int64_t run, int *ranks, dt_error *err)
+{
+    char *message;
+    int found = dt_trace_read_event(trace, run, "parallel", &message, err);
+    if (found > 0) found = sscanf(message, "%d MPI ranks", ranks) == 1 && *ranks > 0;
+    free(message);
+    return found;
+}
+
 int dt_store_load_scene(dt_store *s, const dt_trace_run_info *info, dt_scene *scene, dt_error *err)
 {
     if (!info->scene_text)
