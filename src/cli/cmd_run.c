@@ -5,6 +5,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/summary.h"
+#include "common/clock.h"
 #include "demtrace/perturb.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"

@@ -10,6 +10,7 @@
 #include "common/child_process.h"
 
 #include "common/bytes.h"
+#include "common/clock.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -43,13 +44,6 @@ int dt_find_program(const char *name, char *out, size_t size)
     return -1;
 }
 
-static double now_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* Everything the child writes until every writer has closed the pipe, or
 ** until `deadline` (monotonic seconds; 0: none) passes: the first
 ** DT_CHILD_OUTPUT_MAX bytes kept, the rest dropped. 1 at the deadline. */
@@ -58,7 +52,7 @@ static int read_output(int fd, double deadline, dt_bytes *kept, bool *cut)
     unsigned char chunk[4096];
     for (;;) {
         if (deadline > 0) {
-            double left = deadline - now_seconds();
+            double left = deadline - dt_monotonic_seconds();
             if (left <= 0) return 1;
             struct pollfd p = {.fd = fd, .events = POLLIN};
             int ready = poll(&p, 1, (int)ceil(left * 1000.0));
@@ -84,7 +78,7 @@ static int ended_by(pid_t child, double deadline, int *status)
         pid_t ended = waitpid(child, status, WNOHANG);
         if (ended == child) return 1;
         if (ended < 0 && errno != EINTR) return -1;
-        if (now_seconds() >= deadline) return 0;
+        if (dt_monotonic_seconds() >= deadline) return 0;
         nanosleep(&(struct timespec){.tv_nsec = 20 * 1000 * 1000}, NULL);
     }
 }
@@ -100,7 +94,7 @@ static int wait_for(pid_t child, double deadline, bool *timed_out, int *status)
         if (ended != 0) return ended < 0 ? -1 : 0;
         *timed_out = true;
         kill(child, SIGTERM);
-        ended = ended_by(child, now_seconds() + DT_CHILD_GRACE, status);
+        ended = ended_by(child, dt_monotonic_seconds() + DT_CHILD_GRACE, status);
         if (ended != 0) return ended < 0 ? -1 : 0;
         kill(child, SIGKILL);
     }
@@ -130,7 +124,7 @@ int dt_child_run(char *const argv[], double time_limit, dt_child_result *out, dt
         return dt_fail(err, DT_ERR_IO, "%s: cannot start it: %s", argv[0], strerror(spawned));
     }
     dt_bytes kept = {0};
-    double deadline = time_limit > 0 ? now_seconds() + time_limit : 0;
+    double deadline = time_limit > 0 ? dt_monotonic_seconds() + time_limit : 0;
     int read_rc = read_output(pipe_fds[0], deadline, &kept, &out->output_cut);
     close(pipe_fds[0]);
     int status;

@@ -60,6 +60,7 @@
 #include "engine/contact_batch.h"
 #include "engine/contact_gather.h"
 #include "engine/contact_record.h"
+#include "common/clock.h"
 #include "common/pool.h"
 #include "engine/world_impl.h"
 #include "models/contact_law.h"
@@ -68,7 +69,6 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 /* Accumulation into the particle: atomic when several workers may add to
 ** the same particle (non-deterministic mode), plain otherwise. */
@@ -714,22 +714,15 @@ typedef struct force_task {
     dt_batch_law law;
 } force_task;
 
-static double seconds_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static void run_phase(void *context, int worker, int workers)
 {
     force_task *task = context;
     dt_world *world = task->world;
     dt_contact_batch *batches = world->force_work[worker].batches;
     force_output out = {.pairs = &batches[0], .walls = &batches[1], .law = task->law};
-    double started = task->timed ? seconds_now() : 0.0;
+    double started = task->timed ? dt_monotonic_seconds() : 0.0;
     task->phase(world, worker, workers, &out, task->keep_records ? &world->records[worker] : NULL);
-    if (task->timed) world->force_work[worker].seconds = seconds_now() - started;
+    if (task->timed) world->force_work[worker].seconds = dt_monotonic_seconds() - started;
     world->worker[worker].slides += (uint64_t)out.slides;
     world->worker[worker].clamps += (uint64_t)out.clamps;
 }

@@ -1,16 +1,11 @@
 /* Progress line (see progress.h). */
 #include "run/progress.h"
 
+#include "common/clock.h"
+
 #include <stdio.h>
 #include <time.h>
 #include <unistd.h>
-
-double dt_monotonic_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void dt_progress_start(dt_progress *p, uint64_t first_step, uint64_t last_step, double dt, bool quiet)
 {

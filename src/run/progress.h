@@ -16,6 +16,5 @@ typedef struct dt_progress {
 void dt_progress_start(dt_progress *p, uint64_t first_step, uint64_t last_step, double dt, bool quiet);
 void dt_progress_update(dt_progress *p, uint64_t step);
 void dt_progress_finish(dt_progress *p);
-double dt_monotonic_seconds(void);
 
 #endif

@@ -16,11 +16,11 @@
 ** held to the bits.
 */
 #include "demtrace/audit.h"
+#include "common/clock.h"
 #include "demtrace/perturb.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/world.h"
-#include "run/progress.h"
 #include "studies/audit_mpi.h"
 
 #include <limits.h>

@@ -12,9 +12,9 @@
 #include "studies/audit_mpi.h"
 
 #include "common/child_process.h"
+#include "common/clock.h"
 #include "demtrace/trace.h"
 #include "parallel/parallel.h"
-#include "run/progress.h"
 
 #include <ctype.h>
 #include <stdarg.h>

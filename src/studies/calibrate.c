@@ -34,10 +34,10 @@
 ** be stopped and continued.
 */
 #include "demtrace/calibrate.h"
+#include "common/clock.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/world.h"
-#include "run/progress.h"
 #include "studies/calibration_study.h"
 
 #include <math.h>

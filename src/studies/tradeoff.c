@@ -15,15 +15,14 @@
 ** shared machine the wall time also counts the waits for a core.
 */
 #include "demtrace/tradeoff.h"
+#include "common/clock.h"
 #include "demtrace/run.h"
 #include "demtrace/trace.h"
 #include "demtrace/world.h"
-#include "run/progress.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #define MAX_MEASURES DT_MAX_KPIS
 #define MAX_SETTINGS 1024
@@ -222,13 +221,6 @@ static int open_trace(const study *st, dt_tracing tracing, dt_trace_output **tra
     return *trace ? 0 : -1;
 }
 
-static double cpu_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* A blow-up (DT_ERR_NUMERIC) is the setting's result; anything else stops
 ** the study. */
 static int run_setting(study *st, result *r, dt_error *err)
@@ -253,9 +245,9 @@ static int run_setting(study *st, result *r, dt_error *err)
              r->s.dt, dt_integrator_name(r->s.integrator), r->s.skin, dt_tracing_name(r->s.tracing));
     dt_run_identity id = {.scene = &scene, .options = options, .command_line = command};
     dt_run_control control = {.quiet = true};
-    double started = dt_monotonic_seconds(), cpu_started = cpu_seconds();
+    double started = dt_monotonic_seconds(), cpu_started = dt_cpu_seconds();
     int rc = dt_run_world(world, &id, &out, &control, err);
-    double seconds = dt_monotonic_seconds() - started, cpu = cpu_seconds() - cpu_started;
+    double seconds = dt_monotonic_seconds() - started, cpu = dt_cpu_seconds() - cpu_started;
     if (r->cpu == 0 || cpu < r->cpu) r->seconds = seconds, r->cpu = cpu;
     r->steps = dt_world_step_index(world);
     dt_trace_output_close(trace);

@@ -8,6 +8,7 @@
 */
 #include "trace/trace_internal.h"
 
+#include "common/clock.h"
 #include "engine/world_impl.h"
 #include "trace/canonical.h"
 #include "trace/identity.h"
@@ -15,7 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 typedef dt_rebuilt rebuilt;
 
@@ -52,13 +52,6 @@ int dt_rebuild(dt_store *s, int64_t run, uint64_t step, const dt_scene *scene, i
                        s->path, (long long)r->info.id, (unsigned long long)step);
     if (fresh_at_zero && r->snapshot_step == 0) return 0;
     return dt_store_restore(s, r->info.id, r->snapshot_step, r->world, err);
-}
-
-static double seconds_since(const struct timespec *t0)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    return (double)(now.tv_sec - t0->tv_sec) + 1e-9 * (double)(now.tv_nsec - t0->tv_nsec);
 }
 
 /* The step hash covers the counts and the five group hashes, and the
@@ -130,8 +123,7 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
     dt_replay_report scratch_report;
     if (!out) out = &scratch_report;
     memset(out, 0, sizeof *out);
-    struct timespec t0;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double started = dt_monotonic_seconds();
     dt_trace *trace = dt_trace_open(path, err);
     if (!trace) return -1;
     rebuilt r;
@@ -183,7 +175,7 @@ int dt_trace_replay_ex(const char *path, int64_t run, const dt_replay_options *o
         }
     }
     if (r.world) out->last_step = r.world->step;
-    out->seconds = seconds_since(&t0);
+    out->seconds = dt_monotonic_seconds() - started;
     free(hashes);
     dt_rebuilt_free(&r);
     dt_trace_close(trace);

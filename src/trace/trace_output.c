@@ -23,6 +23,7 @@
 */
 #include "trace/trace_internal.h"
 
+#include "common/clock.h"
 #include "engine/world_impl.h"
 #include "integrators/integrator.h"
 #include "trace/canonical.h"
@@ -34,7 +35,6 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 enum statement {
     ST_STEP, ST_SNAPSHOT, ST_KPI, ST_EVENT, ST_STAT, ST_COUNT
@@ -60,7 +60,7 @@ struct dt_trace_output {
     bool snapshot_uncommitted;   /* the last snapshot's transaction is open */
     bool failed;                 /* an SQLite write failed: stop writing */
     uint32_t steps_in_transaction;
-    struct timespec transaction_started;
+    double transaction_started;  /* monotonic seconds */
     dt_snapshot_buffers snapshot;
     uint64_t snapshot_bytes;     /* compressed bytes written by this process */
 };
@@ -72,13 +72,6 @@ dt_trace_options dt_default_trace_options(void)
         .snapshot_every_time = 0.0, .zstd_level = DT_SNAPSHOT_DEFAULT_LEVEL,
         .commit_every = 1000, .commit_seconds = 0.5,
     };
-}
-
-static double seconds_since(const struct timespec *t0)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    return (double)(now.tv_sec - t0->tv_sec) + 1e-9 * (double)(now.tv_nsec - t0->tv_nsec);
 }
 
 static dt_trace_output *prepared(dt_trace_output *t, dt_error *err)
@@ -160,7 +153,7 @@ static int ensure_transaction(dt_trace_output *t, dt_error *err)
     if (t->store.in_transaction) return 0;
     if (dt_store_begin(&t->store, err)) return -1;
     t->steps_in_transaction = 0;
-    clock_gettime(CLOCK_MONOTONIC, &t->transaction_started);
+    t->transaction_started = dt_monotonic_seconds();
     return 0;
 }
 
@@ -273,7 +266,7 @@ static int step(void *self, const dt_world *world, dt_error *err)
         return 0;
     }
     if (++t->steps_in_transaction >= t->options.commit_every ||
-        seconds_since(&t->transaction_started) >= t->options.commit_seconds)
+        dt_monotonic_seconds() - t->transaction_started >= t->options.commit_seconds)
         return commit(t, err);
     return 0;
 }

@@ -5,12 +5,12 @@
 ** trip, every import error).
 */
 #include <math.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <dirent.h>
 #include <sys/stat.h>
 
+#include "common/clock.h"
 #include "demtrace/positions.h"
 #include "demtrace/scene.h"
 #include "harness.h"
@@ -159,23 +159,35 @@ static void sparse_region_keeps_a_small_grid(void)
     dt_scene_free(&s);
 }
 
-static void large_packing_is_fast(void)
+static void packs_the_full_size_bed(void)
 {
     /* The draw-down test at scale 32: 430,000 pellets in the upper
-    ** compartment. */
+    ** compartment, every one inside the region and clear of the 64 that
+    ** follow it in the generator's cell order (its spatial neighbours). How
+    ** long it takes is reported, not asserted: speed is the benchmarks'. */
     dt_loose_spec spec = {.count = 430000, .radius = 0.0055, .min = {0, 0, 0.5},
                           .max = {16, 0.2, 1.0}, .seed = 1};
     dt_scene s;
     dt_error e;
     dt_scene_init(&s);
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double started = dt_monotonic_seconds();
     CHECK_MSG(dt_generate_loose(&spec, &s, &e) == 0, "%s", e.message);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
-    dt_test_report("430000 particles generated in %.2f s", seconds);
+    dt_test_report("430000 particles generated in %.2f s", dt_monotonic_seconds() - started);
     CHECK(s.particle_count == 430000);
-    CHECK(seconds < 30);
+    int outside = 0, overlapping = 0;
+    for (int i = 0; i < s.particle_count; i++) {
+        const double *x = s.particles[i].position;
+        for (int a = 0; a < 3; a++)
+            outside += x[a] - spec.radius < spec.min[a] || x[a] + spec.radius > spec.max[a];
+        for (int j = i + 1; j < s.particle_count && j <= i + 64; j++) {
+            const double *y = s.particles[j].position;
+            double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                        (x[2] - y[2]) * (x[2] - y[2]);
+            overlapping += d2 < 4 * spec.radius * spec.radius;
+        }
+    }
+    CHECK_MSG(outside == 0, "%d coordinates outside the region", outside);
+    CHECK_MSG(overlapping == 0, "%d overlapping pairs", overlapping);
     dt_scene_free(&s);
 }
 
@@ -466,7 +478,7 @@ static void positions_write_replaces_whole(void)
 DT_TESTS(DT_TEST(rng_matches_reference), DT_TEST(generates_count_inside_without_overlap),
          DT_TEST(same_seed_same_bytes), DT_TEST(ordered_by_cell),
          DT_TEST(refuses_impossible_packings), DT_TEST(sparse_region_keeps_a_small_grid),
-         DT_TEST(large_packing_is_fast),
+         DT_TEST(packs_the_full_size_bed),
          DT_TEST(drawdown_geometry), DT_TEST(drawdown_errors),
          DT_TEST(generate_needs_region_without_drawdown),
          DT_TEST(positions_round_trip_bit_exact), DT_TEST(scene_imports_positions_file),

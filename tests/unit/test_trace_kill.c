@@ -9,6 +9,8 @@
 */
 #include "test_trace_util.h"
 
+#include "common/clock.h"
+
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdbool.h>
@@ -72,11 +74,9 @@ static void killed_runs_resume_to_the_same_hashes(void)
     tmp_path(whole, sizeof whole, "whole.db");
     dt_trace_options o = kill_options();
     dt_error err;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double started = dt_monotonic_seconds();
     CHECK(record(whole, &bed, &o, 0, &err) == 0);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double run_ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
+    double run_ms = 1e3 * (dt_monotonic_seconds() - started);
     dt_test_report("uninterrupted: %d steps in %.0f ms, trace %ld bytes", BED_STEPS, run_ms,
                    file_size(whole));
     dt_trace *t = dt_trace_open(whole, &err);
