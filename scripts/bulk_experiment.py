@@ -30,6 +30,7 @@ page is remade from the repository without the traces (1.2 GB each with a
 snapshot every 1000 steps; these keep one every 20,000, about 60 MB).
 
 Run: /usr/bin/python3 scripts/bulk_experiment.py run pellets edem --threads 2"""
+import fcntl
 import hashlib
 import json
 import os
@@ -56,14 +57,43 @@ def scene_path(material):
     return os.path.join(ROOT, "scenes", f"D-drawdown-{material}.json")
 
 
-def demtrace(*args, capture=True, stopped=None):
-    """stdout of a demtrace command that succeeded. `stopped`: a trace in
-    which a run the validity checks stopped is an answer, not a failure
-    (docs/robustness.md: the run ends, its trace says why)."""
-    proc = subprocess.run([DEMTRACE, *args], capture_output=capture, text=True)
-    if proc.returncode != 0 and not (stopped and (trace_status(stopped) or "").startswith("failed: step")):
-        raise SystemExit(f"demtrace {' '.join(args)} failed ({proc.returncode}): {proc.stderr}")
+def demtrace(*args):
+    """stdout of a short demtrace command that succeeded."""
+    proc = subprocess.run([DEMTRACE, *args], capture_output=True, text=True)
+    check(proc.returncode, args, proc.stderr, None)
     return proc.stdout
+
+
+def check(returncode, args, stderr, stopped):
+    """`stopped`: a trace in which a run the validity checks stopped is an
+    answer, not a failure (docs/robustness.md: the run ends, its trace says
+    why)."""
+    if returncode != 0 and not (stopped and (trace_status(stopped) or "").startswith("failed: step")):
+        raise SystemExit(f"demtrace {' '.join(args)} failed ({returncode}): {stderr}")
+
+
+def demtrace_timed(key, seconds_before, *args, stopped):
+    """Run a long demtrace command (its output to the terminal), adding its
+    wall time to the row `key` once a minute: a run killed with the session
+    that ran it (SIGKILL runs no handler) loses at most a minute of its
+    cost, where a time written only at the end lost the whole session's."""
+    started = time.monotonic()
+
+    def record():
+        return update_row(key, lambda row: {**row, "seconds": seconds_before + time.monotonic() - started})["seconds"]
+
+    proc = subprocess.Popen([DEMTRACE, *args], text=True)
+    try:
+        while True:
+            try:
+                proc.wait(timeout=60)
+                break
+            except subprocess.TimeoutExpired:
+                record()
+    finally:
+        seconds = record()
+    check(proc.returncode, args, "", stopped)
+    return seconds
 
 
 def pfc_scaled_sets(material):
@@ -140,12 +170,22 @@ def load_data():
     return json.load(open(DATA)) if os.path.exists(DATA) else {}
 
 
-def save_data(data):
+def update_row(key, change):
+    """Apply change(row) to the row `key` (created empty) and write the file
+    back, under a lock: two runs of the experiment side by side, one on
+    each core, write the same file, and an unlocked read-change-write of
+    one could drop the other's finished row."""
     os.makedirs(os.path.dirname(DATA), exist_ok=True)
-    with open(DATA + ".partial", "w") as f:
-        json.dump(data, f, indent=1, sort_keys=True)
-        f.write("\n")
-    os.replace(DATA + ".partial", DATA)
+    os.makedirs(OUT, exist_ok=True)
+    with open(os.path.join(OUT, "bulk-experiment.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        data = load_data()
+        data[key] = change(data.get(key, {}))
+        with open(DATA + ".partial", "w") as f:
+            json.dump(data, f, indent=1, sort_keys=True)
+            f.write("\n")
+        os.replace(DATA + ".partial", DATA)
+        return data[key]
 
 
 def run(material, variant, threads):
@@ -156,8 +196,7 @@ def run(material, variant, threads):
         threads = 2
     key = f"{material}/{variant}"
     made_of = fingerprint(material, extra)
-    data = load_data()
-    entry = data.get(key, {})
+    entry = load_data().get(key, {})
     status = trace_status(trace)
     if status is not None and entry.get("fingerprint") != made_of:
         print(f"{key}: {trace} was made from another scene file or arguments; running it again", flush=True)
@@ -169,29 +208,20 @@ def run(material, variant, threads):
         # The fingerprint goes in before the run, so that a run interrupted
         # now is resumed only if its scene is still the same.
         seconds = entry.get("seconds", 0.0) if status is not None else 0.0
-        data[key] = {"fingerprint": made_of, "seconds": seconds, "description": description}
-        save_data(data)
-        started = time.monotonic()
-        try:
-            if status is not None:
-                print(f"{key}: resuming {trace}", flush=True)
-                demtrace("resume", trace, capture=False, stopped=trace)
-            else:
-                print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
-                demtrace("run", scene_path(material), "--threads", str(threads), "--trace", trace, "--force",
-                         "--snapshot-every", str(SNAPSHOT_EVERY), *extra, capture=False, stopped=trace)
-        finally:
-            data = load_data()
-            data[key]["seconds"] = seconds + time.monotonic() - started
-            save_data(data)
-        seconds = data[key]["seconds"]
+        update_row(key, lambda _: {"fingerprint": made_of, "seconds": seconds, "description": description})
+        if status is not None:
+            print(f"{key}: resuming {trace}", flush=True)
+            seconds = demtrace_timed(key, seconds, "resume", trace, stopped=trace)
+        else:
+            print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
+            seconds = demtrace_timed(key, seconds, "run", scene_path(material), "--threads", str(threads),
+                                     "--trace", trace, "--force", "--snapshot-every", str(SNAPSHOT_EVERY),
+                                     *extra, stopped=trace)
     row = read_row(trace)
     if row["kpi"]["mass_lower_compartment.end"] is None and row["status"] == "completed":
         raise SystemExit(f"{key}: {trace} has no final KPIs")
     row.update(description=description, seconds=seconds, fingerprint=made_of)
-    data = load_data()
-    data[key] = row
-    save_data(data)
+    update_row(key, lambda _: row)
     print(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 
 
