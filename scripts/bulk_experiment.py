@@ -24,8 +24,8 @@ MATERIAL: pellets, ore. VARIANT:
   clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
   nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
 
-Each finished run's final KPIs, wall time (summed over the sessions that
-ran it), command and build go into docs/data/bulk-experiment.json, so the
+Each finished run's final KPIs, wall time (the trace's stats.wall_milliseconds,
+summed over the processes that ran it), command and build go into docs/data/bulk-experiment.json, so the
 page is remade from the repository without the traces (1.2 GB each with a
 snapshot every 1000 steps; these keep one every 20,000, about 60 MB).
 
@@ -72,28 +72,14 @@ def check(returncode, args, stderr, stopped):
         raise SystemExit(f"demtrace {' '.join(args)} failed ({returncode}): {stderr}")
 
 
-def demtrace_timed(key, seconds_before, *args, stopped):
-    """Run a long demtrace command (its output to the terminal), adding its
-    wall time to the row `key` once a minute: a run killed with the session
-    that ran it (SIGKILL runs no handler) loses at most a minute of its
-    cost, where a time written only at the end lost the whole session's."""
+def demtrace_long(*args, stopped):
+    """Run a long demtrace command, its output to the terminal; its wall
+    time in seconds (used only for traces from builds that did not record
+    their own: stats.wall_milliseconds, docs/trace-schema.md)."""
     started = time.monotonic()
-
-    def record():
-        return update_row(key, lambda row: {**row, "seconds": seconds_before + time.monotonic() - started})["seconds"]
-
-    proc = subprocess.Popen([DEMTRACE, *args], text=True)
-    try:
-        while True:
-            try:
-                proc.wait(timeout=60)
-                break
-            except subprocess.TimeoutExpired:
-                record()
-    finally:
-        seconds = record()
+    proc = subprocess.run([DEMTRACE, *args])
     check(proc.returncode, args, "", stopped)
-    return seconds
+    return time.monotonic() - started
 
 
 def pfc_scaled_sets(material):
@@ -161,9 +147,11 @@ def read_row(trace):
             "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
             "ended_utc, resumed, status FROM runs ORDER BY id DESC LIMIT 1").fetchone()
         kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
+        wall = c.execute("SELECT value FROM stats WHERE run = ? AND name = 'wall_milliseconds'",
+                         (run_id,)).fetchone()
     return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
             "started": started, "ended": ended, "resumed": resumed, "status": status,
-            "kpi": {k: kpi.get(k) for k in KPIS}}
+            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": wall[0] / 1000 if wall else None}
 
 
 def load_data():
@@ -203,7 +191,7 @@ def run(material, variant, threads):
         status = None
     if status == "completed" or (status or "").startswith("failed: step"):
         print(f"{key}: {'completed' if status == 'completed' else 'stopped by its validity checks'} in {trace}; re-reading it", flush=True)
-        seconds = entry["seconds"]
+        seconds = entry.get("seconds")
     else:
         # The fingerprint goes in before the run, so that a run interrupted
         # now is resumed only if its scene is still the same.
@@ -211,16 +199,19 @@ def run(material, variant, threads):
         update_row(key, lambda _: {"fingerprint": made_of, "seconds": seconds, "description": description})
         if status is not None:
             print(f"{key}: resuming {trace}", flush=True)
-            seconds = demtrace_timed(key, seconds, "resume", trace, stopped=trace)
+            seconds += demtrace_long("resume", trace, stopped=trace)
         else:
             print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
-            seconds = demtrace_timed(key, seconds, "run", scene_path(material), "--threads", str(threads),
-                                     "--trace", trace, "--force", "--snapshot-every", str(SNAPSHOT_EVERY),
-                                     *extra, stopped=trace)
+            seconds += demtrace_long("run", scene_path(material), "--threads", str(threads), "--trace", trace,
+                                     "--force", "--snapshot-every", str(SNAPSHOT_EVERY), *extra, stopped=trace)
     row = read_row(trace)
     if row["kpi"]["mass_lower_compartment.end"] is None and row["status"] == "completed":
         raise SystemExit(f"{key}: {trace} has no final KPIs")
-    row.update(description=description, seconds=seconds, fingerprint=made_of)
+    # the trace's own wall time, summed over every process that ran it; the
+    # script's measure only for a trace without one
+    if row["seconds"] is None:
+        row["seconds"] = seconds
+    row.update(description=description, fingerprint=made_of)
     update_row(key, lambda _: row)
     print(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 

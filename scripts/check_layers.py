@@ -84,7 +84,11 @@ OBJECT = re.compile(r"src_([a-z_]+?)_([A-Za-z0-9_]+)\.c\.o$")
 
 
 def objects(build):
-    for sub, _, names in os.walk(build):
+    """(layer, object) of the build's library, not of the build trees nested
+    in it (the portable tests' cross builds, build/portable/*): those may be
+    older than the tree checked, and their objects have the same names."""
+    for sub, dirs, names in os.walk(build):
+        dirs[:] = [d for d in dirs if not os.path.exists(os.path.join(sub, d, "build.ninja"))]
         if not sub.endswith((".p",)):
             continue
         for name in names:

@@ -5,10 +5,12 @@ and minutes of computation per simulated second, the command that made it
 and the build, plus the final binary images of the angle measurement.
 
 Reads the traces with Python's sqlite3 only; a notes file (markdown), when
-given, is placed after the tables.
-Run: /usr/bin/python3 scripts/drawdown_report.py OUT.md [--notes NOTES.md] TRACE.db [TRACE.db ...]"""
+given, is placed after the tables. TRACE.db is the trace's last run,
+TRACE.db@N its run N (a calibration's trace holds one run per trial).
+Run: /usr/bin/python3 scripts/drawdown_report.py OUT.md [--notes NOTES.md] TRACE.db[@N] [...]"""
 import datetime
 import json
+import os
 import re
 import sqlite3
 import sys
@@ -31,21 +33,55 @@ def utc(text):
     return datetime.datetime.strptime(text, "%Y-%m-%dT%H:%M:%SZ")
 
 
-def load(path):
+def load(argument):
+    path, run_id = argument, None
+    if re.search(r"@\d+$", argument):
+        path, _, number = argument.rpartition("@")
+        run_id = int(number)
+    if not os.path.exists(path):
+        sys.exit(f"drawdown_report: {path}: no such trace")
     c = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     run = c.execute("SELECT id, scene_name, threads, mode, particle_count, duration, command_line, "
-                    "build_version, build_compiler, build_flags, cpu_model, started_utc, ended_utc, status "
-                    "FROM runs ORDER BY id DESC LIMIT 1").fetchone()
+                    "build_version, build_compiler, build_flags, cpu_model, started_utc, ended_utc, status, resumed, "
+                    "(SELECT value FROM stats WHERE stats.run = runs.id AND name = 'wall_milliseconds') "
+                    "FROM runs WHERE id = ?1 OR (?1 IS NULL AND id = (SELECT max(id) FROM runs))",
+                    (run_id,)).fetchone()
+    if run is None:
+        count = c.execute("SELECT count(*) FROM runs").fetchone()[0]
+        sys.exit(f"drawdown_report: {argument}: " + (f"no run {run_id}; the trace has " + (f"runs 1 to {count}" if count > 1 else "one run, run 1") if count
+                                                     else "the trace has no runs"))
     keys = ["id", "scene", "threads", "mode", "particles", "duration", "command", "version", "compiler", "flags",
-            "cpu", "started", "ended", "status"]
+            "cpu", "started", "ended", "status", "resumed", "wall_ms"]
     info = dict(zip(keys, run))
     info["kpi"] = {name: (value, details) for name, value, details in
                    c.execute("SELECT name, value, details FROM kpi_final WHERE run = ?", (info["id"],))}
-    info["path"] = path
-    # the column's name: the scene, and what the command line set on top of it
-    sets = re.findall(r"--set (\S+)", info["command"] or "")
-    info["label"] = info["scene"] + (f" ({', '.join(sets)})" if sets else "")
+    info["path"] = argument
+    info["label"] = label(info)
     return info
+
+
+def label(info):
+    """The column's name: the scene, and what the command line set on top of
+    it (a calibration's trial: the parameters it set, as the study names
+    them)."""
+    command = info["command"] or ""
+    trial = re.search(r": ((?:coarse|fine) run \d+): (.*)$", command)
+    if trial:
+        values = [f"{name}={float(value):.4g}" for name, value in re.findall(r"(\S+)=(\S+)", trial.group(2))]
+        return f"{info['scene']} ({trial.group(1)}: {', '.join(values)})"
+    sets = re.findall(r"--set (\S+)", command)
+    return info["scene"] + (f" ({', '.join(sets)})" if sets else "")
+
+
+def wall_seconds(info):
+    """The trace's own wall time (summed over the processes that ran it);
+    for a trace from before it was recorded, start to end, which for a
+    resumed run also counts the time between its processes (None then)."""
+    if info["wall_ms"] is not None:
+        return info["wall_ms"] / 1000
+    if info["ended"] and not info["resumed"]:
+        return (utc(info["ended"]) - utc(info["started"])).total_seconds()
+    return None
 
 
 def images(info, which):
@@ -75,9 +111,11 @@ def main(out_path, traces, notes=None):
     lines += ["", "| run | particles | threads | mode | wall time | min per simulated s | status |",
               "|---|---|---|---|---|---|---|"]
     for r in runs:
-        wall = (utc(r["ended"]) - utc(r["started"])).total_seconds() if r["ended"] else float("nan")
-        lines.append(f"| {r['label']} | {r['particles']} | {r['threads']} | {r['mode']} | {wall / 60:.1f} min | "
-                     f"{wall / 60 / r['duration']:.2f} | {r['status']} |")
+        wall = wall_seconds(r)
+        cost = (f"{wall / 60:.1f} min | {wall / 60 / r['duration']:.2f}" if wall is not None else
+                f"not recorded (resumed {r['resumed']}×) | –")
+        lines.append(f"| {r['label']} | {r['particles']} | {r['threads']} | {r['mode']} | {cost} | "
+                     f"{r['status']} |")
     lines.append("")
     if notes:
         lines += [open(notes).read().rstrip(), ""]

@@ -134,6 +134,9 @@ typedef struct dt_trace_run_info {
     char *started_utc, *ended_utc;  /* ISO 8601; ended NULL while running */
     char *status;               /* "running", "completed", "failed: ...", "interrupted" */
     int resumed;                /* times the run was resumed */
+    int64_t wall_milliseconds;  /* the wall time its processes computed it for, summed up to
+                                   the last commit of each; -1 in a trace from before it was
+                                   recorded */
     /* what the trace holds for it */
     int64_t hash_rows, snapshot_rows;
     uint64_t last_hash_step, last_snapshot_step;  /* valid when the rows exist */

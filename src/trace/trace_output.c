@@ -63,6 +63,10 @@ struct dt_trace_output {
     double transaction_started;  /* monotonic seconds */
     dt_snapshot_buffers snapshot;
     uint64_t snapshot_bytes;     /* compressed bytes written by this process */
+    /* the run's wall time: what the processes before this one recorded,
+    ** and when this one began writing it (monotonic seconds) */
+    uint64_t earlier_wall_ms;
+    double writing_since;
 };
 
 dt_trace_options dt_default_trace_options(void)
@@ -173,8 +177,18 @@ static int write_row(dt_trace_output *t, enum statement which, const char *doing
     return row < 0 ? stop_writing(t) : 0;
 }
 
+/* Every commit carries the run's wall time so far, so that a run killed
+** (by a session's end, an OOM killer) keeps what it cost up to its last
+** durable step, and a resumed run's time is the sum of its processes'. */
 static int commit(dt_trace_output *t, dt_error *err)
 {
+    if (t->run) {
+        uint64_t ms = t->earlier_wall_ms +
+                      (uint64_t)llround(1e3 * (dt_monotonic_seconds() - t->writing_since));
+        if (write_row(t, ST_STAT, "recording the run's wall time", err, "itu", t->run,
+                      "wall_milliseconds", ms))
+            return -1;
+    }
     if (dt_store_commit(&t->store, err)) return stop_writing(t);
     return 0;
 }
@@ -185,6 +199,8 @@ static int begin(void *self, const dt_run_identity *id, const dt_world *world, d
 {
     dt_trace_output *t = self;
     if (t->run) return 0;  /* resuming: the run's row exists */
+    t->writing_since = dt_monotonic_seconds();
+    t->earlier_wall_ms = 0;
     const dt_scene *scene = id->scene;
     dt_build_identity b;
     dt_build_identity_get(&b);
@@ -374,6 +390,19 @@ dt_trace_output *dt_trace_output_reopen(const char *path, dt_writer_lock *lock, 
     t->have_snapshot = true;
     t->last_snapshot = snapshot_step;
     dt_trace_run_info_free(&info);
+    /* the wall time of the processes before this one, which the stats'
+    ** truncation below deletes with the counters (0 in a trace written
+    ** before it was recorded) */
+    int64_t earlier_ms = 0;
+    if (dt_store_row_int64s(&t->store, "SELECT value FROM stats WHERE run = ?1 AND "
+                            "name = 'wall_milliseconds'", "reading the run's wall time", err,
+                            &earlier_ms, 1, "i", t->run) < 0) {
+        dt_trace_output_close(t);
+        return NULL;
+    }
+    t->earlier_wall_ms = earlier_ms > 0 ? (uint64_t)earlier_ms : 0;
+    t->writing_since = dt_monotonic_seconds();
+    if (!prepared(t, err)) return NULL;
     static const struct { const char *sql, *types; } truncate[] = {
         {"DELETE FROM steps WHERE run = ?1 AND step > ?2", "iu"},
         {"DELETE FROM snapshots WHERE run = ?1 AND step > ?2", "iu"},
@@ -399,7 +428,7 @@ dt_trace_output *dt_trace_output_reopen(const char *path, dt_writer_lock *lock, 
         dt_trace_output_close(t);
         return NULL;
     }
-    return prepared(t, err);
+    return t;
 }
 
 static int final_kpi(void *self, const dt_world *world, const char *name, double value, const char *details,

@@ -121,7 +121,8 @@ int dt_store_read_run(dt_store *s, int64_t run, dt_trace_run_info *out, dt_error
             " (SELECT count(*) FROM steps WHERE run = ?1),"
             " (SELECT max(step) FROM steps WHERE run = ?1),"
             " (SELECT count(*) FROM snapshots WHERE run = ?1),"
-            " (SELECT max(step) FROM snapshots WHERE run = ?1)"
+            " (SELECT max(step) FROM snapshots WHERE run = ?1),"
+            " coalesce((SELECT value FROM stats WHERE run = ?1 AND name = 'wall_milliseconds'), -1)"
             " FROM runs WHERE id = ?1", err))
         return -1;
     int row = dt_store_query(s, st, "reading the run's identity", err, "i", run);
@@ -151,6 +152,7 @@ int dt_store_read_run(dt_store *s, int64_t run, dt_trace_run_info *out, dt_error
         out->last_hash_step = dt_store_u64(sqlite3_column_int64(st, 26));
         out->snapshot_rows = sqlite3_column_int64(st, 27);
         out->last_snapshot_step = dt_store_u64(sqlite3_column_int64(st, 28));
+        out->wall_milliseconds = sqlite3_column_int64(st, 29);
         if (integrator < 0 || convention < 0)
             row = dt_fail(err, DT_ERR_TRACE, "%s: run %lld: unknown integrator \"%s\" or convention "
                           "\"%s\"", s->path, (long long)run, dt_store_text(st, 5), dt_store_text(st, 6));

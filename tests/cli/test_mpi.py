@@ -71,10 +71,10 @@ def assert_same_hashes(serial, other, what):
 
 
 def stats(path, snapshots=True):
-    """The run's statistics; without the bytes of snapshots written, which a
-    resumed run counts from its resumption."""
-    return rows(path, "SELECT name, value FROM stats WHERE ?1 OR name != 'snapshot_bytes_written' ORDER BY name",
-                snapshots)
+    """The run's counters, not its wall time; without the bytes of snapshots
+    written, which a resumed run counts from its resumption."""
+    return rows(path, "SELECT name, value FROM stats WHERE name != 'wall_milliseconds' AND "
+                "(?1 OR name != 'snapshot_bytes_written') ORDER BY name", snapshots)
 
 
 def drawdown_args(trace, steps=STEPS, *extra):
@@ -101,6 +101,7 @@ def test_drawdown_pour_on_1_to_4_ranks_equals_serial(tmp):
         info = run("info", trace)[1]
         shown = f"{ranks} MPI rank{'s' if ranks > 1 else ''} x {threads} thread{'s' if threads > 1 else ''}, "
         assert shown in info, info
+        assert re.search(r"\n  wall time \d+\.\d s\n", info), info  # rank 0's writer records it
         checked.append(f"{ranks}x{threads}")
         if ranks == 4:
             volume = events[1][1]
