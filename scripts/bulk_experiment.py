@@ -6,6 +6,9 @@ docs/results-bulk.md.
   run MATERIAL VARIANT [--threads N]   one run into out/bulk/MATERIAL-VARIANT.db;
                                        a run interrupted earlier is resumed, a
                                        completed one only re-read
+  adopt MATERIAL VARIANT TRACE@N       the row from run N of another trace (a
+                                       calibration's trial), once a one-step run of
+                                       the variant has recorded the same scene text
   page                                 docs/results-bulk.md from the rows
 
 MATERIAL: pellets, ore. VARIANT:
@@ -141,17 +144,31 @@ def trace_status(trace):
     return row[0] if row else None
 
 
-def read_row(trace):
+def read_row(trace, run=None):
+    """The row of the trace's run `run` (default: its last)."""
     with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
         run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status = c.execute(
             "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
-            "ended_utc, resumed, status FROM runs ORDER BY id DESC LIMIT 1").fetchone()
+            "ended_utc, resumed, status FROM runs WHERE id = ?1 OR (?1 IS NULL AND id = (SELECT max(id) FROM runs))",
+            (run,)).fetchone()
         kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
         wall = c.execute("SELECT value FROM stats WHERE run = ? AND name = 'wall_milliseconds'",
                          (run_id,)).fetchone()
     return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
             "started": started, "ended": ended, "resumed": resumed, "status": status,
-            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": wall[0] / 1000 if wall else None}
+            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": wall_seconds(wall, started, ended, resumed)}
+
+
+def wall_seconds(wall, started, ended, resumed):
+    """The trace's own wall time, summed over every process that ran it; in a
+    trace from before it was recorded, start to end if it ran in one
+    process, else None (the time between its processes is no cost)."""
+    if wall:
+        return wall[0] / 1000
+    if ended and not resumed:
+        utc = "%Y-%m-%dT%H:%M:%SZ"
+        return (time.mktime(time.strptime(ended, utc)) - time.mktime(time.strptime(started, utc)))
+    return None
 
 
 def load_data():
@@ -216,10 +233,61 @@ def run(material, variant, threads):
     print(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 
 
+def recorded_scene(trace, run=None):
+    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
+        found = c.execute("SELECT scene_text, mode, status FROM runs WHERE id = ?1 OR "
+                          "(?1 IS NULL AND id = (SELECT max(id) FROM runs))", (run,)).fetchone()
+    if found is None:
+        raise SystemExit(f"{trace}: no run {run}")
+    return found
+
+
+def physics(scene_text):
+    """A recorded scene without its description (the floats parse back to
+    the same doubles: the text has 17 digits)."""
+    scene = json.loads(scene_text)
+    scene.pop("description", None)
+    return scene
+
+
+def adopt(material, variant, source):
+    """The row of `variant` from a run another command made (the calibration
+    whose best trial is the shipped scene's run), when it is that run: a
+    one-step run of the variant into a scratch trace records the scene the
+    run recorded (the canonical text of the scene with its overrides: every
+    parameter to the last bit; its description, prose, aside), and the run
+    is deterministic and completed. A thread count moves no bit (docs/determinism.md), so its
+    threads need not be the row's."""
+    if variant.startswith("nondet-"):
+        raise SystemExit("a non-deterministic row is its own run; only a deterministic one can be adopted")
+    trace, _, number = source.rpartition("@")
+    if not number.isdigit() or not os.path.exists(trace):
+        raise SystemExit(f"adopt: {source}: expected TRACE.db@RUN of an existing trace")
+    extra, description = variant_args(material, variant)
+    scratch = os.path.join(OUT, f"{material}-{variant}-adopt-check.db")
+    demtrace("run", scene_path(material), "--steps", "1", "--trace", scratch, "--force", "--quiet", *extra)
+    wanted = physics(recorded_scene(scratch)[0])
+    os.remove(scratch)
+    text, mode, status = recorded_scene(trace, int(number))
+    if physics(text) != wanted:
+        raise SystemExit(f"adopt: {source} is not a run of {material}/{variant}: its recorded scene differs")
+    if mode != "det" or status != "completed":
+        raise SystemExit(f"adopt: {source} is a {mode} run, {status}; expected a completed deterministic run")
+    row = read_row(trace, int(number))
+    key = f"{material}/{variant}"
+    row.update(description=description, fingerprint=fingerprint(material, extra),
+               adopted_from=f"{os.path.relpath(trace, ROOT)} run {number}")
+    update_row(key, lambda _: row)
+    print(f"{key}: adopted {source} (its recorded scene is the variant's): " +
+          ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
+
+
 def main(argv):
     if len(argv) >= 3 and argv[0] == "run":
         threads = int(argv[argv.index("--threads") + 1]) if "--threads" in argv else 2
         run(argv[1], argv[2], threads)
+    elif len(argv) == 4 and argv[0] == "adopt":
+        adopt(argv[1], argv[2], argv[3])
     elif argv[:1] == ["page"]:
         import bulk_page  # noqa: E402  (scripts/bulk_page.py)
         bulk_page.write(load_data(), os.path.join(ROOT, "docs", "results-bulk.md"))

@@ -1,12 +1,14 @@
 """scripts/bulk_page.py and scripts/bulk_experiment.py (docs/results-bulk.md):
 the page made from rows whose values are known, so that every difference,
 spread and verdict it prints can be checked by hand, and the runner's
-fingerprint, which decides whether a completed trace may be re-read."""
+fingerprint, which decides whether a completed trace may be re-read, and its
+adoption of another trace's run."""
+import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from clitest import SOURCE, main  # noqa: E402
+from clitest import DEMTRACE, SOURCE, main, run  # noqa: E402
 
 sys.path.insert(0, os.path.join(SOURCE, "scripts"))
 import bulk_experiment  # noqa: E402
@@ -112,6 +114,42 @@ def test_fingerprint_follows_the_scene_file_and_the_arguments(tmp):
         assert bulk_experiment.fingerprint("pellets", ["--set", "convention=pfc"]) != first
     finally:
         bulk_experiment.ROOT = saved
+
+
+def test_adopt_takes_a_row_only_from_a_run_of_the_variant(tmp):
+    """`adopt` records a row from another trace's run (a calibration's best
+    trial) only when that run's recorded scene is the variant's to the last
+    bit, its description aside: here one-step runs of the pellets scene, as
+    it is and with another restitution, stand for the trials."""
+    trials = os.path.join(tmp, "trials.db")
+    pellets = os.path.join(SOURCE, "scenes", "D-drawdown-pellets.json")
+    run("run", pellets, "--steps", "1", "--trace", trials, "--force", "--quiet")
+    run("run", pellets, "--steps", "1", "--trace", trials, "--append", "--quiet",
+        "--set", "interactions[0].restitution=0.1000000000000001")
+    saved = bulk_experiment.DEMTRACE, bulk_experiment.OUT, bulk_experiment.DATA
+    bulk_experiment.DEMTRACE, bulk_experiment.OUT = DEMTRACE, tmp
+    bulk_experiment.DATA = os.path.join(tmp, "rows.json")
+    try:
+        bulk_experiment.adopt("pellets", "edem", f"{trials}@1")
+        row = json.load(open(bulk_experiment.DATA))["pellets/edem"]
+        assert row["adopted_from"].endswith("trials.db run 1") and row["status"] == "completed", row
+        assert row["fingerprint"] == bulk_experiment.fingerprint("pellets", []), row
+        refusals = [("edem", f"{trials}@2", f"adopt: {trials}@2 is not a run of pellets/edem: its recorded "
+                                            "scene differs"),
+                    ("clamp", f"{trials}@1", f"adopt: {trials}@1 is not a run of pellets/clamp: its recorded "
+                                             "scene differs"),
+                    ("edem", trials, f"adopt: {trials}: expected TRACE.db@RUN of an existing trace"),
+                    ("nondet-1", f"{trials}@1", "a non-deterministic row is its own run; only a deterministic "
+                                                "one can be adopted")]
+        for variant, source, message in refusals:
+            try:
+                bulk_experiment.adopt("pellets", variant, source)
+                raise AssertionError(f"{variant} from {source} was adopted")
+            except SystemExit as e:
+                assert str(e) == message, (str(e), message)
+        assert list(json.load(open(bulk_experiment.DATA))) == ["pellets/edem"]
+    finally:
+        bulk_experiment.DEMTRACE, bulk_experiment.OUT, bulk_experiment.DATA = saved
 
 
 if __name__ == "__main__":
