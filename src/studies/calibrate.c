@@ -448,6 +448,10 @@ static int perform(calibration *c, study_run *r, dt_error *err)
             rc = trace && dt_trace_run_info_read(trace, r->id, &info, err) == 0 ? 0 : -1;
             if (rc == 0) {
                 snprintf(r->status, sizeof r->status, "%s", info.status);
+                /* the trace's own wall time, when it has one, is the run's
+                ** cost over every process that ran it: a resumption's
+                ** clock has only its own share */
+                if (info.wall_milliseconds >= 0) r->seconds = 1e-3 * (double)info.wall_milliseconds;
                 dt_trace_run_info_free(&info);
             }
             dt_trace_close(trace);

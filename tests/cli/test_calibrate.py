@@ -4,6 +4,7 @@ runs of its trace when run again, and it refuses bad study files with
 exact messages."""
 import json
 import os
+import re
 import signal
 import sqlite3
 import subprocess
@@ -154,6 +155,13 @@ def test_calibrate_run_again_takes_every_run_from_its_trace(tmp):
     assert after == before, (before, after)
     assert again.count("from trace") == before, again
     assert calibrated_value(again) == calibrated_value(first)
+    # a run taken from the trace reports the wall time the trace recorded
+    # (given here as 1000 s + the run's number, which no clock would give)
+    with sqlite3.connect(os.path.join(tmp, "study.db")) as db:
+        db.execute("UPDATE stats SET value = 1000000 + 1000 * run WHERE name = 'wall_milliseconds'")
+    _, _, progress = calibrate(tmp)
+    reported = {int(r): float(sec) for r, sec in re.findall(r"run (\d+) from trace, completed, ([\d.]+) s", progress)}
+    assert reported == {r: 1000.0 + r for r in range(1, before + 1)}, (reported, progress)
     # --force starts the study again in a new trace
     _, forced, _ = calibrate(tmp, "--force")
     assert "from trace" not in forced
