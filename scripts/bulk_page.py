@@ -88,9 +88,11 @@ def material_section(data, material, out):
         wall = f"{r['seconds'] / 60:.1f} min" if r.get("seconds") else "–"
         reason = stop_reason(r)
         stopped = f" **stopped by its validity checks at {reason}**" if reason else ""
-        command = r["command"].replace(ROOT + os.sep, "")
+        command = f"`{r['command'].replace(ROOT + os.sep, '')}`"
+        if r.get("adopted_from"):
+            command += f", adopted: {r['adopted_from']}"
         out.append(f"| {v}: {r['description']}{stopped} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
-                   + f" | {wall} ({r['threads']} thr.) | `{command}` |")
+                   + f" | {wall} ({r['threads']} thr.) | {command} |")
     base = rows["edem"]
     for v, r in differences(rows, base):
         diffs = []
