@@ -120,7 +120,7 @@ def main(out_path, traces, notes=None):
     if notes:
         lines += [open(notes).read().rstrip(), ""]
     for r in runs:
-        lines += [f"## {r['scene']}", "", f"- command: `{r['command']}`",
+        lines += [f"## {r['label']}", "", f"- command: `{r['command']}`",
                   f"- build: demtrace {r['version']}, {r['compiler']}, flags `{r['flags']}`, CPU {r['cpu']}",
                   f"- trace: `{r['path']}`", "", "```", images(r, "top"), images(r, "bottom"), "```", ""]
     open(out_path, "w").write("\n".join(lines))
