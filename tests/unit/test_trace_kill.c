@@ -243,6 +243,18 @@ static long rows_differing(const char *a, const char *b, const char *table, cons
     return count_of(a, b, sql);
 }
 
+static long wall_milliseconds(const char *path)
+{
+    return count_of(path, path, "SELECT coalesce((SELECT value FROM stats WHERE name = "
+                                "'wall_milliseconds'), -1)");
+}
+
+/* Each kill's trace must also keep the run's wall time: every commit
+** carries it (stats.wall_milliseconds), so a killed run keeps what it cost
+** up to its last commit, and its resumption adds its own time to it. The
+** killed trace is given an hour more before the resumption, as if its
+** first process had run that long: a resumption that started from 0, or
+** counted itself twice, misses the window. */
 static void killed_drawdowns_resume_to_the_same_kpis(void)
 {
     dt_scene scene;
@@ -252,7 +264,12 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
     dt_trace_options o = dt_default_trace_options();
     o.snapshot_every = 50;
     dt_error err;
+    double started = dt_monotonic_seconds();
     CHECK_MSG(record(whole, &scene, &o, 0, &err) == 0, "%s", err.message);
+    double whole_ms = 1e3 * (dt_monotonic_seconds() - started);
+    long recorded = wall_milliseconds(whole);
+    CHECK_MSG(recorded >= 0 && recorded <= whole_ms + 1, "uninterrupted: %ld ms recorded in %.0f ms",
+              recorded, whole_ms);
     CHECK(count_of(whole, whole, "SELECT count(*) FROM kpi_final WHERE name LIKE '%.before_opening'") == 4);
     /* 100: a snapshot and a KPI sample; 150: the same, and the settled
     ** step of the before_opening KPIs; 151: once the snapshot at 150 is
@@ -262,9 +279,22 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
     for (int k = 0; k < 4; k++) {
         tmp_path(path, sizeof path, "drawdown-killed.db");
         CHECK(record_and_kill_at(path, &scene, &o, kill_steps[k]));
+        long killed = wall_milliseconds(path);
+        CHECK_MSG(killed >= 0, "killed at step %llu: no wall time recorded", (unsigned long long)kill_steps[k]);
+        sqlite3 *db;
+        CHECK(sqlite3_open(path, &db) == SQLITE_OK);
+        CHECK(sqlite3_exec(db, "UPDATE stats SET value = value + 3600000 WHERE name = 'wall_milliseconds'",
+                           NULL, NULL, NULL) == SQLITE_OK);
+        sqlite3_close(db);
         uint64_t from;
         dt_resume_options ro = {.quiet = true};
+        started = dt_monotonic_seconds();
         CHECK_MSG(dt_run_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
+        double resume_ms = 1e3 * (dt_monotonic_seconds() - started);
+        long total = wall_milliseconds(path) - 3600000;
+        CHECK_MSG(total >= killed && total <= killed + resume_ms + 1,
+                  "killed at step %llu with %ld ms (+1 h), resumed in %.0f ms: %ld ms (+1 h) recorded",
+                  (unsigned long long)kill_steps[k], killed, resume_ms, total);
         CHECK_MSG(rows_differing(whole, path, "kpi_series", "run, step, time, name, value") == 0,
                   "killed at step %llu, resumed from %llu: the KPI series differ",
                   (unsigned long long)kill_steps[k], (unsigned long long)from);
@@ -277,62 +307,11 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
         long hashes = count_of(path, path, "SELECT count(*) FROM steps");
         CHECK(series == 3 * 31 && finals == 5 && hashes == 301);
         dt_test_report("killed at step %llu, resumed from the snapshot at step %llu: %ld KPI samples, "
-                       "%ld final KPIs and %ld hashes as uninterrupted", (unsigned long long)kill_steps[k],
-                       (unsigned long long)from, series, finals, hashes);
+                       "%ld final KPIs and %ld hashes as uninterrupted; wall time %ld ms killed + %ld resumed",
+                       (unsigned long long)kill_steps[k], (unsigned long long)from, series, finals, hashes,
+                       killed, total - killed);
     }
     dt_scene_free(&scene);
 }
 
-static long wall_milliseconds(const char *path)
-{
-    return count_of(path, path, "SELECT coalesce((SELECT value FROM stats WHERE name = "
-                                "'wall_milliseconds'), -1)");
-}
-
-/* A run's wall time is committed with its rows (stats.wall_milliseconds),
-** so a killed run keeps what it cost up to its last commit, and its
-** resumption adds its own time to it. The killed trace is given an hour
-** more before the resumption, as if its first process had run that long:
-** a resumption that started from 0, or counted itself twice, misses the
-** window. */
-static void killed_runs_keep_their_wall_time(void)
-{
-    dt_scene scene;
-    small_drawdown(&scene);
-    char whole[1024], path[1024];
-    tmp_path(whole, sizeof whole, "wall-whole.db");
-    dt_trace_options o = dt_default_trace_options();
-    o.snapshot_every = 50;
-    dt_error err;
-    double started = dt_monotonic_seconds();
-    CHECK_MSG(record(whole, &scene, &o, 0, &err) == 0, "%s", err.message);
-    double whole_ms = 1e3 * (dt_monotonic_seconds() - started);
-    long recorded = wall_milliseconds(whole);
-    CHECK_MSG(recorded >= 0 && recorded <= whole_ms + 1, "uninterrupted: %ld ms recorded in %.0f ms",
-              recorded, whole_ms);
-
-    tmp_path(path, sizeof path, "wall-killed.db");
-    CHECK(record_and_kill_at(path, &scene, &o, 230));
-    long killed = wall_milliseconds(path);
-    CHECK_MSG(killed >= 0, "the killed run recorded no wall time");
-    sqlite3 *db;
-    CHECK(sqlite3_open(path, &db) == SQLITE_OK);
-    CHECK(sqlite3_exec(db, "UPDATE stats SET value = value + 3600000 WHERE name = 'wall_milliseconds'",
-                       NULL, NULL, NULL) == SQLITE_OK);
-    sqlite3_close(db);
-    uint64_t from;
-    dt_resume_options ro = {.quiet = true};
-    started = dt_monotonic_seconds();
-    CHECK_MSG(dt_run_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
-    double resume_ms = 1e3 * (dt_monotonic_seconds() - started);
-    long total = wall_milliseconds(path);
-    CHECK_MSG(total >= 3600000 + killed && total <= 3600000 + killed + resume_ms + 1,
-              "killed with %ld ms (+1 h), resumed in %.0f ms: %ld ms recorded", killed, resume_ms, total);
-    dt_test_report("uninterrupted: %ld ms recorded of %.0f; killed at step 230 with %ld ms, resumed from "
-                   "step %llu in %.0f ms: %ld ms (+1 h) recorded", recorded, whole_ms, killed,
-                   (unsigned long long)from, resume_ms, total - 3600000);
-    dt_scene_free(&scene);
-}
-
-DT_TESTS(DT_TEST(killed_runs_resume_to_the_same_hashes), DT_TEST(killed_drawdowns_resume_to_the_same_kpis),
-         DT_TEST(killed_runs_keep_their_wall_time))
+DT_TESTS(DT_TEST(killed_runs_resume_to_the_same_hashes), DT_TEST(killed_drawdowns_resume_to_the_same_kpis))
