@@ -47,6 +47,11 @@ DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", 
 OUT = os.path.join(ROOT, "out", "bulk")
 DATA = os.path.join(ROOT, "docs", "data", "bulk-experiment.json")
 SNAPSHOT_EVERY = 20000
+# A non-deterministic run's state hashes identify nothing (no other run can
+# have its bits), so it records one every 1000 steps, which the trace's
+# contract still checks, instead of every step; the tracing is no part of
+# what a row is made of (it is not in the fingerprint).
+NONDET_HASH_STRIDE = 1000
 # liggghts' rules where edem's differ (docs/conventions.md, "One rule at a time")
 LIGGGHTS_RULES = {"liggghts-history": ("displacement_history", True),
                   "liggghts-limit": ("limit_includes_damping", True),
@@ -219,8 +224,11 @@ def run(material, variant, threads):
             seconds += demtrace_long("resume", trace, stopped=trace)
         else:
             print(f"{key}: {description}, {threads} thread(s) -> {trace}", flush=True)
+            tracing = ["--snapshot-every", str(SNAPSHOT_EVERY)]
+            if variant.startswith("nondet-"):
+                tracing += ["--hash-stride", str(NONDET_HASH_STRIDE)]
             seconds += demtrace_long("run", scene_path(material), "--threads", str(threads), "--trace", trace,
-                                     "--force", "--snapshot-every", str(SNAPSHOT_EVERY), *extra, stopped=trace)
+                                     "--force", *tracing, *extra, stopped=trace)
     row = read_row(trace)
     if row["kpi"]["mass_lower_compartment.end"] is None and row["status"] == "completed":
         raise SystemExit(f"{key}: {trace} has no final KPIs")
