@@ -171,14 +171,18 @@ def ordering_section(data, out):
                f"{holds(angle['ore'] > angle['pellets'])}.\n")
 
 
-def write(data, path):
+NOTES = os.path.join(ROOT, "docs", "results-bulk-notes.md")
+
+
+def write(data, path, notes=NOTES):
+    """The page of `data` at `path`, with the notes file (None: without,
+    as the tests make the generated sections alone) after its head."""
     out = ["# The bulk experiment: the source's Tables 7–8 on demtrace", "",
            f"Made by `/usr/bin/python3 scripts/bulk_experiment.py page` on "
            f"{datetime.datetime.utcnow():%Y-%m-%d %H:%M} UTC from `docs/data/bulk-experiment.json` (each row: "
            "the final KPIs of one S = 1 run, recorded by `scripts/bulk_experiment.py run MATERIAL VARIANT` from "
            "its trace) and the calibration reports `docs/data/calibrate-*.txt`.", ""]
-    notes = os.path.join(ROOT, "docs", "results-bulk-notes.md")
-    if os.path.exists(notes):
+    if notes and os.path.exists(notes):
         out.append(open(notes).read().rstrip() + "\n")
     for material in ("pellets", "ore"):
         material_section(data, material, out)

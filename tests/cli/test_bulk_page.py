@@ -25,7 +25,7 @@ def row(mass, voidage, top, bottom, status="completed", description="d"):
 
 def page(tmp, data):
     path = os.path.join(tmp, "page.md")
-    bulk_page.write(data, path)
+    bulk_page.write(data, path, notes=None)  # the generated sections alone
     return open(path).read()
 
 
