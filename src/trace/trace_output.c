@@ -64,7 +64,10 @@ struct dt_trace_output {
     dt_snapshot_buffers snapshot;
     uint64_t snapshot_bytes;     /* compressed bytes written by this process */
     /* the run's wall time: what the processes before this one recorded,
-    ** and when this one began writing it (monotonic seconds) */
+    ** and when this one began writing it (monotonic seconds); not
+    ** recorded for a run an older build began, whose earlier cost is
+    ** unknown (a partial sum would pass for the whole) */
+    bool records_wall;
     uint64_t earlier_wall_ms;
     double writing_since;
 };
@@ -182,7 +185,7 @@ static int write_row(dt_trace_output *t, enum statement which, const char *doing
 ** durable step, and a resumed run's time is the sum of its processes'. */
 static int commit(dt_trace_output *t, dt_error *err)
 {
-    if (t->run) {
+    if (t->run && t->records_wall) {
         uint64_t ms = t->earlier_wall_ms +
                       (uint64_t)llround(1e3 * (dt_monotonic_seconds() - t->writing_since));
         if (write_row(t, ST_STAT, "recording the run's wall time", err, "itu", t->run,
@@ -199,8 +202,8 @@ static int begin(void *self, const dt_run_identity *id, const dt_world *world, d
 {
     dt_trace_output *t = self;
     if (t->run) return 0;  /* resuming: the run's row exists */
+    t->records_wall = true;
     t->writing_since = dt_monotonic_seconds();
-    t->earlier_wall_ms = 0;
     const dt_scene *scene = id->scene;
     dt_build_identity b;
     dt_build_identity_get(&b);
@@ -389,19 +392,13 @@ dt_trace_output *dt_trace_output_reopen(const char *path, dt_writer_lock *lock, 
     t->snapshot_every = info.snapshot_every > 0 ? info.snapshot_every : 1;
     t->have_snapshot = true;
     t->last_snapshot = snapshot_step;
-    dt_trace_run_info_free(&info);
     /* the wall time of the processes before this one, which the stats'
-    ** truncation below deletes with the counters (0 in a trace written
-    ** before it was recorded) */
-    int64_t earlier_ms = 0;
-    if (dt_store_row_int64s(&t->store, "SELECT value FROM stats WHERE run = ?1 AND "
-                            "name = 'wall_milliseconds'", "reading the run's wall time", err,
-                            &earlier_ms, 1, "i", t->run) < 0) {
-        dt_trace_output_close(t);
-        return NULL;
-    }
-    t->earlier_wall_ms = earlier_ms > 0 ? (uint64_t)earlier_ms : 0;
+    ** truncation below deletes with the counters; -1 for a run an older
+    ** build began */
+    t->records_wall = info.wall_milliseconds >= 0;
+    t->earlier_wall_ms = t->records_wall ? (uint64_t)info.wall_milliseconds : 0;
     t->writing_since = dt_monotonic_seconds();
+    dt_trace_run_info_free(&info);
     if (!prepared(t, err)) return NULL;
     static const struct { const char *sql, *types; } truncate[] = {
         {"DELETE FROM steps WHERE run = ?1 AND step > ?2", "iu"},

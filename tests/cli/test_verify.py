@@ -174,8 +174,10 @@ def test_a_stopped_run_verifies(tmp):
 
 
 def test_a_killed_run_verifies(tmp):
-    # as a kill leaves it: no end, no stats, rows up to the last commit; its
-    # last step is its last row, and it needs no final snapshot
+    # as a kill leaves it: no end, no counters (the wall time, written with
+    # every commit, is the one stats row a kill leaves; an older build's
+    # kill left none, as here), rows up to the last commit; its last step is
+    # its last row, and it needs no final snapshot
     path = damaged(tmp, "killed.db", "UPDATE runs SET status = 'running', ended_utc = NULL; DELETE FROM stats; "
                    "DELETE FROM steps WHERE step > 1234; DELETE FROM snapshots WHERE step > 1000")
     code, lines, err = verify(path)

@@ -254,7 +254,9 @@ static long wall_milliseconds(const char *path)
 ** up to its last commit, and its resumption adds its own time to it. The
 ** killed trace is given an hour more before the resumption, as if its
 ** first process had run that long: a resumption that started from 0, or
-** counted itself twice, misses the window. */
+** counted itself twice, misses the window. The last kill's trace loses
+** its wall time instead, as a run an older build began has none: its
+** resumption must not record its own share as if it were the whole. */
 static void killed_drawdowns_resume_to_the_same_kpis(void)
 {
     dt_scene scene;
@@ -274,16 +276,20 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
     /* 100: a snapshot and a KPI sample; 150: the same, and the settled
     ** step of the before_opening KPIs; 151: once the snapshot at 150 is
     ** durable (resumed from the settled step itself, which the run loop
-    ** does not measure again); 230: after them, between snapshots */
-    const uint64_t kill_steps[] = {100, 150, 151, 230};
-    for (int k = 0; k < 4; k++) {
+    ** does not measure again); 230: after them, between snapshots, and
+    ** again as an older build's trace */
+    const uint64_t kill_steps[] = {100, 150, 151, 230, 230};
+    for (int k = 0; k < 5; k++) {
+        bool older_build = k == 4;
         tmp_path(path, sizeof path, "drawdown-killed.db");
         CHECK(record_and_kill_at(path, &scene, &o, kill_steps[k]));
         long killed = wall_milliseconds(path);
         CHECK_MSG(killed >= 0, "killed at step %llu: no wall time recorded", (unsigned long long)kill_steps[k]);
         sqlite3 *db;
         CHECK(sqlite3_open(path, &db) == SQLITE_OK);
-        CHECK(sqlite3_exec(db, "UPDATE stats SET value = value + 3600000 WHERE name = 'wall_milliseconds'",
+        CHECK(sqlite3_exec(db, older_build ? "DELETE FROM stats WHERE name = 'wall_milliseconds'"
+                                           : "UPDATE stats SET value = value + 3600000 WHERE name = "
+                                             "'wall_milliseconds'",
                            NULL, NULL, NULL) == SQLITE_OK);
         sqlite3_close(db);
         uint64_t from;
@@ -292,9 +298,13 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
         CHECK_MSG(dt_run_resume(path, 0, &ro, &from, &err) == 0, "%s", err.message);
         double resume_ms = 1e3 * (dt_monotonic_seconds() - started);
         long total = wall_milliseconds(path) - 3600000;
-        CHECK_MSG(total >= killed && total <= killed + resume_ms + 1,
-                  "killed at step %llu with %ld ms (+1 h), resumed in %.0f ms: %ld ms (+1 h) recorded",
-                  (unsigned long long)kill_steps[k], killed, resume_ms, total);
+        if (older_build)
+            CHECK_MSG(wall_milliseconds(path) == -1, "a run begun without a wall time recorded %ld ms",
+                      wall_milliseconds(path));
+        else
+            CHECK_MSG(total >= killed && total <= killed + resume_ms + 1,
+                      "killed at step %llu with %ld ms (+1 h), resumed in %.0f ms: %ld ms (+1 h) recorded",
+                      (unsigned long long)kill_steps[k], killed, resume_ms, total);
         CHECK_MSG(rows_differing(whole, path, "kpi_series", "run, step, time, name, value") == 0,
                   "killed at step %llu, resumed from %llu: the KPI series differ",
                   (unsigned long long)kill_steps[k], (unsigned long long)from);
@@ -306,10 +316,15 @@ static void killed_drawdowns_resume_to_the_same_kpis(void)
         long finals = count_of(path, path, "SELECT count(*) FROM kpi_final");
         long hashes = count_of(path, path, "SELECT count(*) FROM steps");
         CHECK(series == 3 * 31 && finals == 5 && hashes == 301);
-        dt_test_report("killed at step %llu, resumed from the snapshot at step %llu: %ld KPI samples, "
-                       "%ld final KPIs and %ld hashes as uninterrupted; wall time %ld ms killed + %ld resumed",
-                       (unsigned long long)kill_steps[k], (unsigned long long)from, series, finals, hashes,
-                       killed, total - killed);
+        if (older_build)
+            dt_test_report("killed at step %llu without a wall time (an older build's trace), resumed from "
+                           "step %llu: %ld KPI samples, %ld final KPIs, %ld hashes; no wall time recorded",
+                           (unsigned long long)kill_steps[k], (unsigned long long)from, series, finals, hashes);
+        else
+            dt_test_report("killed at step %llu, resumed from the snapshot at step %llu: %ld KPI samples, "
+                           "%ld final KPIs and %ld hashes as uninterrupted; wall time %ld ms killed + %ld "
+                           "resumed", (unsigned long long)kill_steps[k], (unsigned long long)from, series,
+                           finals, hashes, killed, total - killed);
     }
     dt_scene_free(&scene);
 }
