@@ -60,7 +60,7 @@ typedef struct study_run {
     int64_t id;
     char how[16];                        /* "ran", "from trace", "resumed" */
     char status[96];
-    double seconds;                      /* wall time of the run, s */
+    double seconds;                      /* wall time of the run, s; NaN when not known */
     double kpi[DT_STUDY_MAX_TARGETS];    /* as compared with the targets; NaN: not measured */
     double objective;                    /* INFINITY when a KPI is missing */
     double predicted;                    /* the model's objective there (fine runs) */
@@ -431,16 +431,18 @@ static int perform(calibration *c, study_run *r, dt_error *err)
     if (rc == 1) {
         r->id = info.id;
         bool interrupted = strcmp(info.status, "running") == 0 || strcmp(info.status, "interrupted") == 0;
-        r->seconds = seconds_between(info.started_utc, info.ended_utc);
+        /* Without the trace's own wall time (a build before it was
+        ** recorded), start to end is the run's for a run one process made;
+        ** for a resumed one it would count the time between its processes,
+        ** and a resumption's clock has only its share: unknown (NaN). */
+        r->seconds = info.resumed || interrupted ? NAN : seconds_between(info.started_utc, info.ended_utc);
         dt_trace_run_info_free(&info);
         rc = 0;
         snprintf(r->how, sizeof r->how, "from trace");
         if (interrupted) {
             dt_resume_options resume = {.quiet = true};
             uint64_t from;
-            double started = dt_monotonic_seconds();
             rc = dt_run_resume(c->o->trace_path, r->id, &resume, &from, err);
-            r->seconds = dt_monotonic_seconds() - started;
             snprintf(r->how, sizeof r->how, "resumed");
         }
         if (rc == 0) {
@@ -449,8 +451,7 @@ static int perform(calibration *c, study_run *r, dt_error *err)
             if (rc == 0) {
                 snprintf(r->status, sizeof r->status, "%s", info.status);
                 /* the trace's own wall time, when it has one, is the run's
-                ** cost over every process that ran it: a resumption's
-                ** clock has only its own share */
+                ** cost over every process that ran it */
                 if (info.wall_milliseconds >= 0) r->seconds = 1e-3 * (double)info.wall_milliseconds;
                 dt_trace_run_info_free(&info);
             }
@@ -460,9 +461,12 @@ static int perform(calibration *c, study_run *r, dt_error *err)
         rc = run_new(c, r, &scene, label, err);
     if (rc == 0) rc = measure(c, r, &scene, err);
     dt_scene_free(&scene);
-    if (rc == 0 && c->o->progress)
-        fprintf(c->o->progress, "  run %lld %s, %s, %.1f s: objective %.4g\n", (long long)r->id, r->how,
-                r->status, r->seconds, r->objective);
+    if (rc == 0 && c->o->progress) {
+        char wall[32] = "wall time not recorded";
+        if (!isnan(r->seconds)) snprintf(wall, sizeof wall, "%.1f s", r->seconds);
+        fprintf(c->o->progress, "  run %lld %s, %s, %s: objective %.4g\n", (long long)r->id, r->how, r->status,
+                wall, r->objective);
+    }
     return rc;
 }
 
@@ -598,8 +602,9 @@ static void print_runs(FILE *f, const calibration *c, stage which)
         for (int t = 0; t < s->target_count; t++) fprintf(f, " %-11.5g", r->kpi[t]);
         fprintf(f, " %-11.4g", r->objective);
         if (which == FINE) fprintf(f, " %-11.4g %-24s", r->predicted, r->model);
-        fprintf(f, " %.2f, %s%s%s\n", r->seconds, r->status, strcmp(r->how, "ran") ? ", " : "",
-                strcmp(r->how, "ran") ? r->how : "");
+        if (isnan(r->seconds)) fputs(" -", f);  /* its wall time is not known (perform) */
+        else fprintf(f, " %.2f", r->seconds);
+        fprintf(f, ", %s%s%s\n", r->status, strcmp(r->how, "ran") ? ", " : "", strcmp(r->how, "ran") ? r->how : "");
     }
 }
 
