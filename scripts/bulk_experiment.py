@@ -42,6 +42,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import drawdown_report  # noqa: E402  (scripts/drawdown_report.py: a run's wall time)
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace"))
 OUT = os.path.join(ROOT, "out", "bulk")
@@ -150,30 +153,24 @@ def trace_status(trace):
 
 
 def read_row(trace, run=None):
-    """The row of the trace's run `run` (default: its last)."""
+    """The row of the trace's run `run` (default: its last), with the scene
+    text it recorded under "scene_text" (adopt's; not kept in the rows)."""
     with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
-        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status = c.execute(
+        found = c.execute(
             "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
-            "ended_utc, resumed, status FROM runs WHERE id = ?1 OR (?1 IS NULL AND id = (SELECT max(id) FROM runs))",
-            (run,)).fetchone()
+            "ended_utc, resumed, status, scene_text FROM runs WHERE id = ?1 OR "
+            "(?1 IS NULL AND id = (SELECT max(id) FROM runs))", (run,)).fetchone()
+        if found is None:
+            raise SystemExit(f"{trace}: no run {run}" if run else f"{trace}: no run")
+        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status, text = found
         kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
         wall = c.execute("SELECT value FROM stats WHERE run = ? AND name = 'wall_milliseconds'",
                          (run_id,)).fetchone()
+    seconds = drawdown_report.wall_seconds({"wall_ms": wall[0] if wall else None, "started": started,
+                                            "ended": ended, "resumed": resumed})
     return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
             "started": started, "ended": ended, "resumed": resumed, "status": status,
-            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": wall_seconds(wall, started, ended, resumed)}
-
-
-def wall_seconds(wall, started, ended, resumed):
-    """The trace's own wall time, summed over every process that ran it; in a
-    trace from before it was recorded, start to end if it ran in one
-    process, else None (the time between its processes is no cost)."""
-    if wall:
-        return wall[0] / 1000
-    if ended and not resumed:
-        utc = "%Y-%m-%dT%H:%M:%SZ"
-        return (time.mktime(time.strptime(ended, utc)) - time.mktime(time.strptime(started, utc)))
-    return None
+            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": seconds, "scene_text": text}
 
 
 def load_data():
@@ -230,6 +227,7 @@ def run(material, variant, threads):
             seconds += demtrace_long("run", scene_path(material), "--threads", str(threads), "--trace", trace,
                                      "--force", *tracing, *extra, stopped=trace)
     row = read_row(trace)
+    del row["scene_text"]
     if row["kpi"]["mass_lower_compartment.end"] is None and row["status"] == "completed":
         raise SystemExit(f"{key}: {trace} has no final KPIs")
     # the trace's own wall time, summed over every process that ran it; the
@@ -239,15 +237,6 @@ def run(material, variant, threads):
     row.update(description=description, fingerprint=made_of)
     update_row(key, lambda _: row)
     print(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
-
-
-def recorded_scene(trace, run=None):
-    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
-        found = c.execute("SELECT scene_text, mode, status FROM runs WHERE id = ?1 OR "
-                          "(?1 IS NULL AND id = (SELECT max(id) FROM runs))", (run,)).fetchone()
-    if found is None:
-        raise SystemExit(f"{trace}: no run {run}")
-    return found
 
 
 def physics(scene_text):
@@ -264,28 +253,39 @@ def adopt(material, variant, source):
     one-step run of the variant into a scratch trace records the scene the
     run recorded (the canonical text of the scene with its overrides: every
     parameter to the last bit; its description, prose, aside), and the run
-    is deterministic and completed. A thread count moves no bit (docs/determinism.md), so its
-    threads need not be the row's."""
+    is deterministic and completed. A thread count moves no bit
+    (docs/determinism.md), so its threads need not be the row's. A run
+    without a recorded wall time keeps the one the row already has from
+    the same run (an estimate written beside it)."""
     if variant.startswith("nondet-"):
-        raise SystemExit("a non-deterministic row is its own run; only a deterministic one can be adopted")
+        raise SystemExit("adopt: a non-deterministic row is its own run; only a deterministic one can be adopted")
     trace, _, number = source.rpartition("@")
     if not number.isdigit() or not os.path.exists(trace):
         raise SystemExit(f"adopt: {source}: expected TRACE.db@RUN of an existing trace")
     extra, description = variant_args(material, variant)
     scratch = os.path.join(OUT, f"{material}-{variant}-adopt-check.db")
     demtrace("run", scene_path(material), "--steps", "1", "--trace", scratch, "--force", "--quiet", *extra)
-    wanted = physics(recorded_scene(scratch)[0])
+    wanted = physics(read_row(scratch)["scene_text"])
     os.remove(scratch)
-    text, mode, status = recorded_scene(trace, int(number))
-    if physics(text) != wanted:
-        raise SystemExit(f"adopt: {source} is not a run of {material}/{variant}: its recorded scene differs")
-    if mode != "det" or status != "completed":
-        raise SystemExit(f"adopt: {source} is a {mode} run, {status}; expected a completed deterministic run")
+    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
+        known = c.execute("SELECT count(*) FROM runs WHERE id = ?", (int(number),)).fetchone()[0]
+    if not known:
+        raise SystemExit(f"adopt: {source}: the trace has no run {number}")
     row = read_row(trace, int(number))
+    if physics(row.pop("scene_text")) != wanted:
+        raise SystemExit(f"adopt: {source} is not a run of {material}/{variant}: its recorded scene differs")
+    if row["mode"] != "det" or row["status"] != "completed":
+        raise SystemExit(f"adopt: {source} is a {row['mode']} run, {row['status']}; expected a completed "
+                         "deterministic run")
     key = f"{material}/{variant}"
     row.update(description=description, fingerprint=fingerprint(material, extra),
                adopted_from=f"{os.path.relpath(trace, ROOT)} run {number}")
-    update_row(key, lambda _: row)
+
+    def keep_estimate(old):
+        if row["seconds"] is None and old.get("adopted_from") == row["adopted_from"]:
+            row.update({k: old[k] for k in ("seconds", "seconds_note") if k in old})
+        return row
+    update_row(key, keep_estimate)
     print(f"{key}: adopted {source} (its recorded scene is the variant's): " +
           ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 

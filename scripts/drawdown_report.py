@@ -112,8 +112,9 @@ def main(out_path, traces, notes=None):
               "|---|---|---|---|---|---|---|"]
     for r in runs:
         wall = wall_seconds(r)
+        why = f"resumed {r['resumed']}×" if r["ended"] else "still running"
         cost = (f"{wall / 60:.1f} min | {wall / 60 / r['duration']:.2f}" if wall is not None else
-                f"not recorded (resumed {r['resumed']}×) | –")
+                f"not recorded ({why}) | –")
         lines.append(f"| {r['label']} | {r['particles']} | {r['threads']} | {r['mode']} | {cost} | "
                      f"{r['status']} |")
     lines.append("")

@@ -126,6 +126,8 @@ def test_adopt_takes_a_row_only_from_a_run_of_the_variant(tmp):
     run("run", pellets, "--steps", "1", "--trace", trials, "--force", "--quiet")
     run("run", pellets, "--steps", "1", "--trace", trials, "--append", "--quiet",
         "--set", "interactions[0].restitution=0.1000000000000001")
+    run("run", pellets, "--steps", "1", "--trace", trials, "--append", "--quiet", "--nondeterministic",
+        "--threads", "2")
     saved = bulk_experiment.DEMTRACE, bulk_experiment.OUT, bulk_experiment.DATA
     bulk_experiment.DEMTRACE, bulk_experiment.OUT = DEMTRACE, tmp
     bulk_experiment.DATA = os.path.join(tmp, "rows.json")
@@ -138,9 +140,12 @@ def test_adopt_takes_a_row_only_from_a_run_of_the_variant(tmp):
                                             "scene differs"),
                     ("clamp", f"{trials}@1", f"adopt: {trials}@1 is not a run of pellets/clamp: its recorded "
                                              "scene differs"),
+                    ("edem", f"{trials}@3", f"adopt: {trials}@3 is a nondet run, completed; expected a "
+                                            "completed deterministic run"),
+                    ("edem", f"{trials}@4", f"adopt: {trials}@4: the trace has no run 4"),
                     ("edem", trials, f"adopt: {trials}: expected TRACE.db@RUN of an existing trace"),
-                    ("nondet-1", f"{trials}@1", "a non-deterministic row is its own run; only a deterministic "
-                                                "one can be adopted")]
+                    ("nondet-1", f"{trials}@1", "adopt: a non-deterministic row is its own run; only a "
+                                                "deterministic one can be adopted")]
         for variant, source, message in refusals:
             try:
                 bulk_experiment.adopt("pellets", variant, source)
