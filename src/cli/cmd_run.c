@@ -12,7 +12,6 @@
 #include "demtrace/scene.h"
 #include "demtrace/world.h"
 #include "parallel/parallel.h"
-#include "run/progress.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -156,8 +156,8 @@ static void print_run(dt_trace *trace, const dt_trace_run_info *r)
     printf("  status %s; started %s, ended %s%s\n", r->status, r->started_utc,
            r->ended_utc ? r->ended_utc : "-", r->resumed ? " (resumed)" : "");
     if (r->wall_milliseconds >= 0 && r->resumed)
-        printf("  wall time %.1f s, over %d processes\n", 1e-3 * (double)r->wall_milliseconds,
-               r->resumed + 1);
+        printf("  wall time %.1f s, the run's and its %d resumption%s\n", 1e-3 * (double)r->wall_milliseconds,
+               r->resumed, r->resumed == 1 ? "" : "s");
     else if (r->wall_milliseconds >= 0)
         printf("  wall time %.1f s\n", 1e-3 * (double)r->wall_milliseconds);
     printf("  build demtrace %s, %s, %s, flags \"%s\", cpu %s\n", r->build_version,

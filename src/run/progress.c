@@ -4,7 +4,6 @@
 #include "common/clock.h"
 
 #include <stdio.h>
-#include <time.h>
 #include <unistd.h>
 
 void dt_progress_start(dt_progress *p, uint64_t first_step, uint64_t last_step, double dt, bool quiet)

@@ -163,8 +163,11 @@ static void packs_the_full_size_bed(void)
 {
     /* The draw-down test at scale 32: 430,000 pellets in the upper
     ** compartment, every one inside the region and clear of the 64 that
-    ** follow it in the generator's cell order (its spatial neighbours). How
-    ** long it takes is reported, not asserted: speed is the benchmarks'. */
+    ** follow it in the generator's cell order: its neighbours along x in
+    ** the same row of cells, a cheap sign that the packing holds at full
+    ** size (the exhaustive overlap check is
+    ** generates_count_inside_without_overlap's, at 2,000). How long it
+    ** takes is reported, not asserted: speed is the benchmarks'. */
     dt_loose_spec spec = {.count = 430000, .radius = 0.0055, .min = {0, 0, 0.5},
                           .max = {16, 0.2, 1.0}, .seed = 1};
     dt_scene s;
