@@ -36,7 +36,7 @@ def test_page_differences_spread_and_verdicts(tmp):
             "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0),
             "pellets/nondet-2": row(26.0, 0.456, 30.0, 32.0),
             "pellets/nondet-3": row(26.2, 0.456, 31.0, 33.0),
-            # a run still going (no KPIs yet) is not a row
+            # a run begun and not finished (no KPIs yet) is said so, without values
             "pellets/clamp": {"fingerprint": "x", "seconds": 10.0}}
     text = page(tmp, data)
     assert "| liggghts − edem | +1.50 | +0.000 | +0 | +0.5 | +3.0 | | |" in text, text
@@ -47,7 +47,9 @@ def test_page_differences_spread_and_verdicts(tmp):
     assert ("- **liggghts**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
             "θ_bot (+3.0 against a spread of 2.0)") in text, text
     assert "**Provisional: from 3 of the 10 runs**, whose max − min can only widen" in text, text
-    assert "| clamp | not run |" in text, text
+    assert ("| clamp | begun, not finished | begun, not finished | begun, not finished | begun, not finished | "
+            "begun, not finished | | `scripts/bulk_experiment.py run pellets clamp` (resumes a begun run) |") in text, text
+    assert "| pfc | not run |" in text, text
     # with all ten the verdict stands as it is
     ten = dict(data, **{f"pellets/nondet-{k}": row(26.0, 0.456, 30.0, 32.0) for k in range(4, 11)})
     text = page(tmp, ten)
