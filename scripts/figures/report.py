@@ -37,6 +37,7 @@ IDENTITY = [("scene", lambda r: r.scene_name), ("case", lambda r: r.case_name or
             ("duration (s)", lambda r: f"{r.duration:g}"), ("particles", lambda r: r.particle_count),
             ("walls", lambda r: r.wall_count), ("status", lambda r: r.status), ("started", lambda r: r.started_utc),
             ("ended", lambda r: r.ended_utc or "-"),
+            ("wall time", lambda r: "-" if r.wall_milliseconds is None else f"{r.wall_milliseconds / 1000:.1f} s"),
             ("build", lambda r: f"demtrace {r.build_version}, {r.build_compiler}, {r.build_type}, "
                                 f"flags {r.build_flags}"), ("cpu", lambda r: r.cpu_model),
             ("command", lambda r: r.command_line)]

@@ -43,7 +43,11 @@ class Trace:
         self.db.close()
 
     def runs(self):
-        return [Run(dict(r)) for r in self.db.execute("SELECT * FROM runs ORDER BY id")]
+        """Every run, with its wall time (stats.wall_milliseconds; None in a
+        trace from before it was recorded)."""
+        wall = ("(SELECT value FROM stats WHERE stats.run = runs.id AND name = 'wall_milliseconds')"
+                if "stats" in self.tables else "NULL")
+        return [Run(dict(r)) for r in self.db.execute(f"SELECT *, {wall} AS wall_milliseconds FROM runs ORDER BY id")]
 
     def series(self, run, name):
         """(times in s, values) of a KPI series; NaN for NULL."""

@@ -89,7 +89,10 @@ def page_facts(base, session, path):
         });
         const runs = document.querySelectorAll('#identity tr:first-child th').length - 1;
         const missing = Array.from(document.querySelectorAll('.note')).map(p => p.textContent);
-        return {title: document.title, imgs, kpis, runs, missing};"""
+        const wall = Array.from(document.querySelectorAll('#identity tr')).filter(
+            tr => tr.cells[0].textContent === 'wall time').map(tr => Array.from(tr.cells).slice(1).map(
+            td => td.textContent))[0] || null;
+        return {title: document.title, imgs, kpis, runs, missing, wall};"""
     # images decode asynchronously: wait until every one is complete
     for _ in range(50):
         facts = call(base, "POST", f"/session/{session}/execute/sync", {"script": script, "args": []})
@@ -135,6 +138,12 @@ def test_report_in_headless_chromium(tmp):
     assert d["runs"] == 1
     # three runs of scene C, side by side, with the rolling figure
     assert c["runs"] == 3 and [i["id"] for i in c["imgs"]] == ["fig-rolling", "fig-series"], c
+    # each run's wall time as its trace recorded it, "-" where its build did not record one (the golden's)
+    def walls(path, runs):
+        recorded = dict(clitest.rows(path, "SELECT run, value FROM stats WHERE name = 'wall_milliseconds'"))
+        return [f"{recorded[k] / 1000:.1f} s" if k in recorded else "-" for k in runs]
+    assert c["wall"] == walls(study, (1, 2, 3)) and d["wall"] == walls(GOLDEN_D, (1,)), (c["wall"], d["wall"])
+    assert "-" not in c["wall"], c["wall"]
 
 
 def test_report_errors(tmp):
