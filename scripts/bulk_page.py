@@ -82,9 +82,9 @@ def material_section(data, material, out):
             out.append(f"| {v} | {NOT_APPLICABLE[material, v]} |" + " |" * (len(COLUMNS) + 1))
             continue
         if not r:
-            state = "begun, not finished" if f"{material}/{v}" in data else "not run"
-            out.append(f"| {v} | " + " | ".join(state for _ in COLUMNS) +
-                       f" | | `scripts/bulk_experiment.py run {material} {v}` (resumes a begun run) |")
+            begun = f"{material}/{v}" in data
+            out.append(f"| {v} | " + " | ".join("begun, not finished" if begun else "not run" for _ in COLUMNS) +
+                       f" | | `scripts/bulk_experiment.py run {material} {v}`{' (resumes it)' if begun else ''} |")
             continue
         wall = f"{r['seconds'] / 60:.1f} min" if r.get("seconds") else "–"
         reason = stop_reason(r)

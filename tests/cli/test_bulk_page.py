@@ -48,8 +48,9 @@ def test_page_differences_spread_and_verdicts(tmp):
             "θ_bot (+3.0 against a spread of 2.0)") in text, text
     assert "**Provisional: from 3 of the 10 runs**, whose max − min can only widen" in text, text
     assert ("| clamp | begun, not finished | begun, not finished | begun, not finished | begun, not finished | "
-            "begun, not finished | | `scripts/bulk_experiment.py run pellets clamp` (resumes a begun run) |") in text, text
-    assert "| pfc | not run |" in text, text
+            "begun, not finished | | `scripts/bulk_experiment.py run pellets clamp` (resumes it) |") in text, text
+    assert ("| pfc | not run | not run | not run | not run | not run | | `scripts/bulk_experiment.py run pellets "
+            "pfc` |") in text, text
     # with all ten the verdict stands as it is
     ten = dict(data, **{f"pellets/nondet-{k}": row(26.0, 0.456, 30.0, 32.0) for k in range(4, 11)})
     text = page(tmp, ten)
