@@ -9,6 +9,13 @@ docs/results-bulk.md.
   adopt MATERIAL VARIANT TRACE@N       the row from run N of another trace (a
                                        calibration's trial), once a one-step run of
                                        the variant has recorded the same scene text
+  missing [MATERIAL ...]               every row the page still lacks, one after
+                                       the other: the source's rows (one thread), the
+                                       scheduling runs of the materials in turn, the
+                                       rows that explain a difference; stopped, run
+                                       it again to go on (one at a time: two side by
+                                       side would take the same row; give each its
+                                       own material)
   page                                 docs/results-bulk.md from the rows
 
 MATERIAL: pellets, ore. VARIANT:
@@ -55,6 +62,8 @@ SNAPSHOT_EVERY = 20000
 # contract still checks, instead of every step; the tracing is no part of
 # what a row is made of (it is not in the fingerprint).
 NONDET_HASH_STRIDE = 1000
+# the source's rows (its bulk experiment's); the others explain a difference
+SOURCE_ROWS = ("edem", "pfc-scaled", "pfc", "liggghts", "clamp")
 # liggghts' rules where edem's differ (docs/conventions.md, "One rule at a time")
 LIGGGHTS_RULES = {"liggghts-history": ("displacement_history", True),
                   "liggghts-limit": ("limit_includes_damping", True),
@@ -290,12 +299,32 @@ def adopt(material, variant, source):
           ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 
 
+def missing_rows(data, materials):
+    """(material, variant) of every row the page lists and `data` has not
+    finished, in the order `missing` runs them: each material's rows the
+    source's experiment has (edem first, the others measured against it),
+    then the scheduling runs of the materials in turn, so that both spreads
+    grow together and the page's verdicts firm up, then the rows that
+    explain a difference (pfc at half the step, liggghts' rules one at a
+    time)."""
+    import bulk_page  # noqa: E402  (scripts/bulk_page.py: the page's rows)
+    done = {k for k, r in data.items() if "kpi" in r}
+    source = [(m, v) for m in materials for v in bulk_page.VARIANTS if v in SOURCE_ROWS]
+    spread = [(m, v) for v in bulk_page.SPREAD for m in materials]
+    explaining = [(m, v) for m in materials for v in bulk_page.VARIANTS if v not in SOURCE_ROWS]
+    return [(m, v) for m, v in source + spread + explaining
+            if (m, v) not in bulk_page.NOT_APPLICABLE and f"{m}/{v}" not in done]
+
+
 def main(argv):
     if len(argv) >= 3 and argv[0] == "run":
         threads = int(argv[argv.index("--threads") + 1]) if "--threads" in argv else 2
         run(argv[1], argv[2], threads)
     elif len(argv) == 4 and argv[0] == "adopt":
         adopt(argv[1], argv[2], argv[3])
+    elif argv[:1] == ["missing"] and set(argv[1:]) <= {"pellets", "ore"}:
+        for material, variant in missing_rows(load_data(), argv[1:] or ["pellets", "ore"]):
+            run(material, variant, 1)
     elif argv[:1] == ["page"]:
         import bulk_page  # noqa: E402  (scripts/bulk_page.py)
         bulk_page.write(load_data(), os.path.join(ROOT, "docs", "results-bulk.md"))

@@ -160,5 +160,19 @@ def test_adopt_takes_a_row_only_from_a_run_of_the_variant(tmp):
         bulk_experiment.DEMTRACE, bulk_experiment.OUT, bulk_experiment.DATA = saved
 
 
+def test_missing_runs_the_sources_rows_then_the_spreads_then_the_explaining_rows(_tmp):
+    data = {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0),
+            "ore/edem": {"fingerprint": "x", "seconds": 60.0}}  # begun: resumed in its turn
+    rows = bulk_experiment.missing_rows(data, ["pellets", "ore"])
+    assert rows[:10] == [("pellets", "pfc-scaled"), ("pellets", "pfc"), ("pellets", "liggghts"),
+                         ("pellets", "clamp"), ("ore", "edem"), ("ore", "pfc-scaled"), ("ore", "pfc"),
+                         ("ore", "liggghts"), ("ore", "nondet-1"), ("pellets", "nondet-2")], rows
+    assert rows[-4:] == [("ore", "pfc-half-dt"), ("ore", "liggghts-history"), ("ore", "liggghts-limit"),
+                         ("ore", "liggghts-rolling")], rows
+    # 9 rows a material, less the ore's clamp, and 10 scheduling runs each, less the two done
+    assert len(rows) == 2 * 9 - 1 + 2 * 10 - 2 and ("ore", "clamp") not in rows, rows
+    assert bulk_experiment.missing_rows(data, ["ore"])[:2] == [("ore", "edem"), ("ore", "pfc-scaled")]
+
+
 if __name__ == "__main__":
     sys.exit(main(globals()))
