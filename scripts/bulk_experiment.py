@@ -163,14 +163,15 @@ def trace_status(trace):
 
 def read_row(trace, run=None):
     """The row of the trace's run `run` (default: its last), with the scene
-    text it recorded under "scene_text" (adopt's; not kept in the rows)."""
+    text it recorded under "scene_text" (adopt's; not kept in the rows);
+    None when the trace has no such run."""
     with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
         found = c.execute(
             "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
             "ended_utc, resumed, status, scene_text FROM runs WHERE id = ?1 OR "
             "(?1 IS NULL AND id = (SELECT max(id) FROM runs))", (run,)).fetchone()
         if found is None:
-            raise SystemExit(f"{trace}: no run {run}" if run else f"{trace}: no run")
+            return None
         run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status, text = found
         kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
         wall = c.execute("SELECT value FROM stats WHERE run = ? AND name = 'wall_milliseconds'",
@@ -276,11 +277,9 @@ def adopt(material, variant, source):
     demtrace("run", scene_path(material), "--steps", "1", "--trace", scratch, "--force", "--quiet", *extra)
     wanted = physics(read_row(scratch)["scene_text"])
     os.remove(scratch)
-    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
-        known = c.execute("SELECT count(*) FROM runs WHERE id = ?", (int(number),)).fetchone()[0]
-    if not known:
-        raise SystemExit(f"adopt: {source}: the trace has no run {number}")
     row = read_row(trace, int(number))
+    if row is None:
+        raise SystemExit(f"adopt: {source}: the trace has no run {number}")
     if physics(row.pop("scene_text")) != wanted:
         raise SystemExit(f"adopt: {source} is not a run of {material}/{variant}: its recorded scene differs")
     if row["mode"] != "det" or row["status"] != "completed":

@@ -155,11 +155,13 @@ static void print_run(dt_trace *trace, const dt_trace_run_info *r)
            r->snapshot_rows ? r->last_snapshot_step : 0);
     printf("  status %s; started %s, ended %s%s\n", r->status, r->started_utc,
            r->ended_utc ? r->ended_utc : "-", r->resumed ? " (resumed)" : "");
-    if (r->wall_milliseconds >= 0 && r->resumed)
-        printf("  wall time %.1f s, the run's and its %d resumption%s\n", 1e-3 * (double)r->wall_milliseconds,
-               r->resumed, r->resumed == 1 ? "" : "s");
-    else if (r->wall_milliseconds >= 0)
-        printf("  wall time %.1f s\n", 1e-3 * (double)r->wall_milliseconds);
+    if (r->wall_milliseconds >= 0) {
+        char resumptions[64] = "";
+        if (r->resumed)
+            snprintf(resumptions, sizeof resumptions, ", the run's and its %d resumption%s", r->resumed,
+                     r->resumed == 1 ? "" : "s");
+        printf("  wall time %.1f s%s\n", 1e-3 * (double)r->wall_milliseconds, resumptions);
+    }
     printf("  build demtrace %s, %s, %s, flags \"%s\", cpu %s\n", r->build_version,
            r->build_compiler, r->build_type, r->build_flags, r->cpu_model);
     printf("  scene %s%s\n", r->scene_source && r->scene_source[0] ? r->scene_source : "(built in code)",
