@@ -165,22 +165,14 @@ def read_row(trace, run=None):
     """The row of the trace's run `run` (default: its last), with the scene
     text it recorded under "scene_text" (adopt's; not kept in the rows);
     None when the trace has no such run."""
-    with sqlite3.connect(f"file:{trace}?mode=ro", uri=True) as c:
-        found = c.execute(
-            "SELECT id, command_line, threads, mode, build_version, build_compiler, cpu_model, started_utc, "
-            "ended_utc, resumed, status, scene_text FROM runs WHERE id = ?1 OR "
-            "(?1 IS NULL AND id = (SELECT max(id) FROM runs))", (run,)).fetchone()
-        if found is None:
-            return None
-        run_id, command, threads, mode, version, compiler, cpu, started, ended, resumed, status, text = found
-        kpi = dict(c.execute("SELECT name, value FROM kpi_final WHERE run = ?", (run_id,)).fetchall())
-        wall = c.execute("SELECT value FROM stats WHERE run = ? AND name = 'wall_milliseconds'",
-                         (run_id,)).fetchone()
-    seconds = drawdown_report.wall_seconds({"wall_ms": wall[0] if wall else None, "started": started,
-                                            "ended": ended, "resumed": resumed})
-    return {"command": command, "threads": threads, "mode": mode, "build": f"{version}, {compiler}", "cpu": cpu,
-            "started": started, "ended": ended, "resumed": resumed, "status": status,
-            "kpi": {k: kpi.get(k) for k in KPIS}, "seconds": seconds, "scene_text": text}
+    info = drawdown_report.read_run(trace, run)
+    if info is None:
+        return None
+    return {"command": info["command"], "threads": info["threads"], "mode": info["mode"],
+            "build": f"{info['version']}, {info['compiler']}", "cpu": info["cpu"], "started": info["started"],
+            "ended": info["ended"], "resumed": info["resumed"], "status": info["status"],
+            "kpi": {k: info["kpi"][k][0] if k in info["kpi"] else None for k in KPIS},
+            "seconds": drawdown_report.wall_seconds(info), "scene_text": info["scene_text"]}
 
 
 def load_data():

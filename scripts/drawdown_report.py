@@ -34,29 +34,43 @@ def utc(text):
 
 
 def load(argument):
+    """The run TRACE.db[@N] names (default: the trace's last), or an exit
+    naming what is missing."""
     path, run_id = argument, None
     if re.search(r"@\d+$", argument):
         path, _, number = argument.rpartition("@")
         run_id = int(number)
     if not os.path.exists(path):
         sys.exit(f"drawdown_report: {path}: no such trace")
-    c = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    run = c.execute("SELECT id, scene_name, threads, mode, particle_count, duration, command_line, "
-                    "build_version, build_compiler, build_flags, cpu_model, started_utc, ended_utc, status, resumed, "
-                    "(SELECT value FROM stats WHERE stats.run = runs.id AND name = 'wall_milliseconds') "
-                    "FROM runs WHERE id = ?1 OR (?1 IS NULL AND id = (SELECT max(id) FROM runs))",
-                    (run_id,)).fetchone()
-    if run is None:
-        count = c.execute("SELECT count(*) FROM runs").fetchone()[0]
+    info = read_run(path, run_id)
+    if info is None:
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as c:
+            count = c.execute("SELECT count(*) FROM runs").fetchone()[0]
         sys.exit(f"drawdown_report: {argument}: " + (f"no run {run_id}; the trace has " + (f"runs 1 to {count}" if count > 1 else "one run, run 1") if count
                                                      else "the trace has no runs"))
-    keys = ["id", "scene", "threads", "mode", "particles", "duration", "command", "version", "compiler", "flags",
-            "cpu", "started", "ended", "status", "resumed", "wall_ms"]
-    info = dict(zip(keys, run))
-    info["kpi"] = {name: (value, details) for name, value, details in
-                   c.execute("SELECT name, value, details FROM kpi_final WHERE run = ?", (info["id"],))}
     info["path"] = argument
     info["label"] = label(info)
+    return info
+
+
+def read_run(path, run_id=None):
+    """Run `run_id` of the trace at `path` (None: its last) as a dict: its
+    identity, its recorded wall time ("wall_ms", None when not recorded),
+    its scene text and its final KPIs (name: (value, details)); None when
+    the trace has no such run. The one reader of a run for the scripts."""
+    with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as c:
+        run = c.execute("SELECT id, scene_name, threads, mode, particle_count, duration, command_line, "
+                        "build_version, build_compiler, build_flags, cpu_model, started_utc, ended_utc, status, "
+                        "resumed, (SELECT value FROM stats WHERE stats.run = runs.id AND name = 'wall_milliseconds'), "
+                        "scene_text FROM runs WHERE id = ?1 OR (?1 IS NULL AND id = (SELECT max(id) FROM runs))",
+                        (run_id,)).fetchone()
+        if run is None:
+            return None
+        keys = ["id", "scene", "threads", "mode", "particles", "duration", "command", "version", "compiler", "flags",
+                "cpu", "started", "ended", "status", "resumed", "wall_ms", "scene_text"]
+        info = dict(zip(keys, run))
+        info["kpi"] = {name: (value, details) for name, value, details in
+                       c.execute("SELECT name, value, details FROM kpi_final WHERE run = ?", (info["id"],))}
     return info
 
 
