@@ -25,6 +25,8 @@ MATERIAL: pellets, ore. VARIANT:
   pfc         pfc with beta(e) typed as for edem: the user error the source warns about
   pfc-half-dt the same at half the scene's time step (the pellets' pfc run is stopped
               by its energy check at 2e-5 s)
+  edem-half-dt the scene at half its time step: against it, pfc-half-dt's difference is
+              the unscaled damping's alone
   liggghts    the liggghts convention
   liggghts-history, liggghts-limit, liggghts-rolling
               edem with one of liggghts' three rules (convention_rules:
@@ -128,6 +130,8 @@ def variant_args(material, variant):
         return ["--set", "convention=pfc"], "pfc, beta(e) unscaled"
     if variant == "pfc-half-dt":
         return ["--set", "convention=pfc", "--set", "time_step=1e-05"], "pfc, beta(e) unscaled, time step 1e-5 s"
+    if variant == "edem-half-dt":
+        return ["--set", "time_step=1e-05"], "edem, time step 1e-5 s"
     if variant == "liggghts":
         return ["--set", "convention=liggghts"], "liggghts"
     if variant in LIGGGHTS_RULES:
@@ -140,8 +144,8 @@ def variant_args(material, variant):
             "edem with clamp_normal_force"
     if variant.startswith("nondet-") and variant[7:].isdigit():
         return ["--nondeterministic"], f"non-deterministic, 2 threads, repetition {variant[7:]}"
-    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, pfc-half-dt, liggghts, "
-                     f"{', '.join(LIGGGHTS_RULES)}, clamp or nondet-K")
+    raise SystemExit(f"unknown variant {variant!r}; expected edem, pfc-scaled, pfc, pfc-half-dt, "
+                     f"edem-half-dt, liggghts, {', '.join(LIGGGHTS_RULES)}, clamp or nondet-K")
 
 
 def fingerprint(material, extra):

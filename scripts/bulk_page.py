@@ -8,8 +8,12 @@ import os
 import statistics
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "liggghts", "liggghts-history", "liggghts-limit",
-            "liggghts-rolling", "clamp"]
+VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "edem-half-dt", "liggghts", "liggghts-history",
+            "liggghts-limit", "liggghts-rolling", "clamp"]
+# A variant that changes two things at once is also measured against the
+# row that changes only the other one: pfc-half-dt against edem at the same
+# step is the unscaled damping alone.
+ALSO_AGAINST = {"pfc-half-dt": "edem-half-dt"}
 SPREAD = [f"nondet-{k}" for k in range(1, 11)]
 COLUMNS = [("mass_lower_compartment.end", "mass below", "kg", "{:.2f}"),
            ("voidage.before_opening", "voidage", "", "{:.3f}"),
@@ -53,9 +57,14 @@ def stop_reason(r):
     return "" if status == "completed" else status[len("failed: "):].split(";")[0]
 
 
-def differences(rows, base):
-    """(variant, row) of every variant run beside the edem row."""
-    return [(v, rows[v]) for v in VARIANTS[1:] if rows[v]] if base else []
+def differences(rows):
+    """(name, row, baseline row) of every variant run beside the edem row,
+    then of every pair of ALSO_AGAINST run."""
+    base = rows["edem"]
+    if not base:
+        return []
+    return ([(f"{v} − edem", rows[v], base) for v in VARIANTS[1:] if rows[v]] +
+            [(f"{v} − {ref}", rows[v], rows[ref]) for v, ref in ALSO_AGAINST.items() if rows[v] and rows[ref]])
 
 
 def spread_of(rows, key):
@@ -94,13 +103,12 @@ def material_section(data, material, out):
             command += f", adopted: {r['adopted_from']}"
         out.append(f"| {v}: {r['description']}{stopped} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
                    + f" | {wall} ({r['threads']} thr.) | {command} |")
-    base = rows["edem"]
-    for v, r in differences(rows, base):
+    for label, r, base in differences(rows):
         diffs = []
         for k, _, _, f in COLUMNS:
             a, b = r["kpi"].get(k), base["kpi"].get(k)
             diffs.append("–" if a is None or b is None else signed(a - b, f))
-        out.append(f"| {v} − edem | " + " | ".join(diffs) + " | | |")
+        out.append(f"| {label} | " + " | ".join(diffs) + " | | |")
     spreads = {k: spread_of(spread_rows, k) for k, *_ in COLUMNS}
     if any(spreads.values()):
         n = max(s[3] for s in spreads.values() if s)
@@ -123,15 +131,15 @@ def material_section(data, material, out):
         out.append(f"| scheduling spread | " + " | ".join("not run" for _ in COLUMNS) +
                    f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 1..10 |")
     out.append("")
-    if base and any(spreads.values()):
+    if rows["edem"] and any(spreads.values()):
         n = max(s[3] for s in spreads.values() if s)
         # a range of few runs is narrower than that of ten: the verdict says so
         provisional = (f" **Provisional: from {n} of the {len(SPREAD)} runs**, whose max − min can only "
                        "widen as the others come in, so a difference called beyond it may yet fall within it."
                        if n < len(SPREAD) else "")
-        out.append("Verdict per convention (a difference from edem beyond the scheduling runs' max − min is "
-                   f"one thread scheduling alone does not move).{provisional}\n")
-        for v, r in differences(rows, base):
+        out.append("Verdict per convention (a difference from edem, or from the row named, beyond the scheduling "
+                   f"runs' max − min is one thread scheduling alone does not move).{provisional}\n")
+        for label, r, base in differences(rows):
             beyond = []
             for k, name, unit, f in COLUMNS:
                 s = spreads.get(k)
@@ -144,7 +152,7 @@ def material_section(data, material, out):
                        else "within the scheduling spread in every KPI" + (" it has" if stopped else ""))
             if stopped:
                 verdict = "stopped by its validity checks before the end, so it has no end KPIs; " + verdict
-            out.append(f"- **{v}**: " + verdict)
+            out.append(f"- **{label}**: " + verdict)
         out.append("")
 
 

@@ -44,7 +44,7 @@ def test_page_differences_spread_and_verdicts(tmp):
         in text, text
     assert "| scheduling: standard deviation | 0.20 | 0.000 | 0 | 1.0 | 1.0 | | |" in text, text
     assert "| scheduling: max − min | 0.40 | 0.000 | 0 | 2.0 | 2.0 | | |" in text, text
-    assert ("- **liggghts**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
+    assert ("- **liggghts − edem**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
             "θ_bot (+3.0 against a spread of 2.0)") in text, text
     assert "**Provisional: from 3 of the 10 runs**, whose max − min can only widen" in text, text
     assert ("| clamp | begun, not finished | begun, not finished | begun, not finished | begun, not finished | "
@@ -70,12 +70,27 @@ def test_page_a_stopped_run_is_not_within_the_spread(tmp):
     assert ("| pfc: pfc **stopped by its validity checks at step 114240 (t = 2.2848 s): kinetic energy 19.6 J** "
             "| – | 0.454 |") in text, text
     assert "| pfc − edem | – | -0.002 | +0 | – | – | | |" in text, text
-    assert ("- **pfc**: stopped by its validity checks before the end, so it has no end KPIs; beyond the "
+    assert ("- **pfc − edem**: stopped by its validity checks before the end, so it has no end KPIs; beyond the "
             "spread in voidage (-0.002 against a spread of 0.000)") in text, text
     # with only the KPIs it has within the spread, it says so, and not "every KPI"
     data["pellets/pfc"] = dict(stopped, kpi=dict(stopped["kpi"], **{"voidage.before_opening": 0.456}))
-    assert ("- **pfc**: stopped by its validity checks before the end, so it has no end KPIs; within the "
+    assert ("- **pfc − edem**: stopped by its validity checks before the end, so it has no end KPIs; within the "
             "scheduling spread in every KPI it has") in page(tmp, data)
+
+
+def test_page_measures_a_two_change_variant_also_against_its_one_change_row(tmp):
+    # pfc-half-dt changes the damping and the step; edem-half-dt the step alone
+    data = {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/pfc-half-dt": row(26.5, 0.455, 31.5, 30.0),
+            "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0), "pellets/nondet-2": row(26.2, 0.456, 31.0, 33.0)}
+    text = page(tmp, data)
+    assert "| pfc-half-dt − edem | +0.50 | -0.001 | +0 | +1.5 | -2.0 | | |" in text, text
+    assert "pfc-half-dt − edem-half-dt" not in text, text
+    data["pellets/edem-half-dt"] = row(26.1, 0.455, 30.5, 31.5)
+    text = page(tmp, data)
+    assert "| pfc-half-dt − edem-half-dt | +0.40 | +0.000 | +0 | +1.0 | -1.5 | | |" in text, text
+    assert ("- **pfc-half-dt − edem**: beyond the spread in mass below (+0.50 against a spread of 0.40)"
+            in text), text
+    assert "- **pfc-half-dt − edem-half-dt**: within the scheduling spread in every KPI" in text, text
 
 
 def test_page_shows_one_scheduling_run_as_a_value_not_a_spread(tmp):
@@ -167,10 +182,10 @@ def test_missing_runs_the_sources_rows_then_the_spreads_then_the_explaining_rows
     assert rows[:10] == [("pellets", "pfc-scaled"), ("pellets", "pfc"), ("pellets", "liggghts"),
                          ("pellets", "clamp"), ("ore", "edem"), ("ore", "pfc-scaled"), ("ore", "pfc"),
                          ("ore", "liggghts"), ("ore", "nondet-1"), ("pellets", "nondet-2")], rows
-    assert rows[-4:] == [("ore", "pfc-half-dt"), ("ore", "liggghts-history"), ("ore", "liggghts-limit"),
-                         ("ore", "liggghts-rolling")], rows
-    # 9 rows a material, less the ore's clamp, and 10 scheduling runs each, less the two done
-    assert len(rows) == 2 * 9 - 1 + 2 * 10 - 2 and ("ore", "clamp") not in rows, rows
+    assert rows[-5:] == [("ore", "pfc-half-dt"), ("ore", "edem-half-dt"), ("ore", "liggghts-history"),
+                         ("ore", "liggghts-limit"), ("ore", "liggghts-rolling")], rows
+    # 10 rows a material, less the ore's clamp, and 10 scheduling runs each, less the two done
+    assert len(rows) == 2 * 10 - 1 + 2 * 10 - 2 and ("ore", "clamp") not in rows, rows
     assert bulk_experiment.missing_rows(data, ["ore"])[:2] == [("ore", "edem"), ("ore", "pfc-scaled")]
 
 
