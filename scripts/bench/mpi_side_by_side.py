@@ -10,8 +10,6 @@ flowing bed every demtrace configuration resumes the same snapshot (0.2 s
 into the discharge) and is timed by the wall clock around the command."""
 import os
 import re
-import shutil
-import sqlite3
 import statistics
 import subprocess
 import sys
@@ -19,6 +17,8 @@ import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 import bedlib  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+from killed_copy import killed_copy  # noqa: E402
 import liggghts  # noqa: E402
 import targets  # noqa: E402
 
@@ -62,28 +62,9 @@ def liggghts_settled(deck, ranks):
     return int(found[3]) * int(found[4]) / float(found[1])
 
 
-def flowing_copy(trace, first, name):
-    """The flowing trace as a run killed just after its snapshot at `first`."""
-    path = os.path.join(bedlib.WORK, name)
-    shutil.copy(trace, path)
-    db = sqlite3.connect(path)
-    for table in ("steps", "snapshots", "kpi_series", "events"):
-        db.execute(f"DELETE FROM {table} WHERE step > ?", (first,))
-    db.execute("DELETE FROM stats")
-    db.execute("DELETE FROM kpi_final")
-    db.execute("UPDATE runs SET status = 'running', ended_utc = NULL, threads = 1")
-    db.commit()
-    db.close()
-    return path
-
-
 def demtrace_flowing(trace, first, ranks, threads):
-    path = flowing_copy(trace, first, f"flow-{ranks}-{threads}.db")
-    if threads != 1:
-        db = sqlite3.connect(path)
-        db.execute("UPDATE runs SET threads = ?", (threads,))
-        db.commit()
-        db.close()
+    # the flowing trace as a run killed just after its snapshot at `first`
+    path = killed_copy(trace, os.path.join(bedlib.WORK, f"flow-{ranks}-{threads}.db"), first, threads=threads)
     started = time.monotonic()
     if ranks == 0:
         bedlib.demtrace("resume", path, "--quiet")

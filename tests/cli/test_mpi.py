@@ -26,6 +26,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import clitest  # noqa: E402
 from clitest import DEMTRACE, SOURCE, grain_box, main, report, rows, run, scene  # noqa: E402
 
+sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+from killed_copy import killed_copy  # noqa: E402
+
 # Open MPI refuses root without these; --oversubscribe: more ranks than the
 # machine's cores (the tests run 4 on 2)
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
@@ -229,31 +232,11 @@ def test_blocks_whole_cut_and_scattered_equal_serial(tmp):
             assert contacts > 300, f"{order}: {contacts} contacts"
         trace = os.path.join(tmp, f"{order}-r{ranks}.db")
         mpirun(ranks, "run", bed, "--trace", trace, "--quiet")
-        n = assert_same_hashes(serial, trace, f"ids ordered {order} on {ranks} ranks")
+        assert_same_hashes(serial, trace, f"ids ordered {order} on {ranks} ranks")
         v = gathered(trace)
         assert v["blocks"] == 3 and v["cut"] == cut, v["message"]
         found.append(f"{order} on {ranks} ranks: {v['cut']:g} of 3 blocks cut")
     report(f"3,000 spheres, every step's hash the serial run's with ids {'; '.join(found)}")
-
-
-def truncated_copy(source, path, step, duration=None):
-    """A copy of a trace as a run killed just after its snapshot at `step`
-    would leave it: later rows gone, status running; with `duration` the
-    recorded scene ends there (the state and its hashes are unchanged)."""
-    shutil.copy(source, path)
-    db = sqlite3.connect(path)
-    for table in ("steps", "snapshots", "kpi_series", "events"):
-        db.execute(f"DELETE FROM {table} WHERE step > ?", (step,))
-    db.execute("DELETE FROM stats")
-    db.execute("DELETE FROM kpi_final")
-    db.execute("UPDATE runs SET status = 'running', ended_utc = NULL")
-    if duration is not None:
-        (text,) = db.execute("SELECT scene_text FROM runs").fetchone()
-        scene_json = json.loads(text)
-        scene_json["duration"] = duration
-        db.execute("UPDATE runs SET scene_text = ?", (json.dumps(scene_json, sort_keys=True),))
-    db.commit()
-    db.close()
 
 
 def test_drawdown_flow_resumed_from_the_golden_on_3_ranks(tmp):
@@ -261,7 +244,7 @@ def test_drawdown_flow_resumed_from_the_golden_on_3_ranks(tmp):
     golden = os.path.join(SOURCE, "golden", "D-drawdown-reduced.db")
     trace = os.path.join(tmp, "flow.db")
     # 0.8 s: the slides half open, the bed flowing into the lower compartment; 1000 steps on
-    truncated_copy(golden, trace, 40000, duration=0.82)
+    killed_copy(golden, trace, 40000, duration=0.82)
     mpirun(3, "resume", trace, "--quiet")
     theirs = dict(rows(golden, "SELECT step, state_hash FROM steps WHERE step BETWEEN 40000 AND 41000"))
     ours = dict(rows(trace, "SELECT step, state_hash FROM steps WHERE step BETWEEN 40000 AND 41000"))
@@ -279,7 +262,7 @@ def test_restart_written_on_3_ranks_resumes_on_2(tmp):
     three = os.path.join(tmp, "three.db")
     mpirun(3, *drawdown_args(three, STEPS, "--snapshot-every", "1000"))
     resumed = os.path.join(tmp, "resumed.db")
-    truncated_copy(three, resumed, 2000)
+    killed_copy(three, resumed, 2000)
     assert rows(resumed, "SELECT max(step) FROM snapshots")[0][0] == 2000
     proc = mpirun(2, "resume", resumed, "--quiet")
     assert "resumed from the snapshot at step 2000" in proc.stdout, proc.stdout
@@ -287,7 +270,7 @@ def test_restart_written_on_3_ranks_resumes_on_2(tmp):
     # a resumed run's neighbour lists are built at its snapshot, and it
     # rebuilds on its own schedule: its statistics are a serial resume's
     serial_resumed = os.path.join(tmp, "serial-resumed.db")
-    truncated_copy(serial, serial_resumed, 2000)
+    killed_copy(serial, serial_resumed, 2000)
     run("resume", serial_resumed, "--quiet")
     assert stats(resumed, False) == stats(serial_resumed, False), (stats(resumed, False), stats(serial_resumed, False))
     report(f"a run written on 3 ranks, resumed on 2 from its snapshot at step 2000: all {n} hashes the serial run's")
