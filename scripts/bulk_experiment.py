@@ -25,8 +25,9 @@ MATERIAL: pellets, ore. VARIANT:
   pfc         pfc with beta(e) typed as for edem: the user error the source warns about
   pfc-half-dt the same at half the scene's time step (the pellets' pfc run is stopped
               by its energy check at 2e-5 s)
-  edem-half-dt the scene at half its time step: against it, pfc-half-dt's difference is
-              the unscaled damping's alone
+  edem-half-dt
+              the scene at half its time step: against it, pfc-half-dt's
+              difference is the unscaled damping's alone
   liggghts    the liggghts convention
   liggghts-history, liggghts-limit, liggghts-rolling
               edem with one of liggghts' three rules (convention_rules:
@@ -52,7 +53,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import drawdown_report  # noqa: E402  (scripts/drawdown_report.py: a run's wall time)
+import drawdown_report  # noqa: E402  (scripts/drawdown_report.py: a trace's run and its wall time)
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 DEMTRACE = os.environ.get("DEMTRACE", os.path.join(ROOT, "build", "src", "cli", "demtrace"))
@@ -300,8 +301,8 @@ def missing_rows(data, materials):
     source's experiment has (edem first, the others measured against it),
     then the scheduling runs of the materials in turn, so that both spreads
     grow together and the page's verdicts firm up, then the rows that
-    explain a difference (pfc at half the step, liggghts' rules one at a
-    time)."""
+    explain a difference (pfc and edem at half the step, liggghts' rules
+    one at a time)."""
     import bulk_page  # noqa: E402  (scripts/bulk_page.py: the page's rows)
     done = {k for k, r in data.items() if "kpi" in r}
     source = [(m, v) for m in materials for v in bulk_page.VARIANTS if v in SOURCE_ROWS]

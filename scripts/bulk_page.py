@@ -58,13 +58,10 @@ def stop_reason(r):
 
 
 def differences(rows):
-    """(name, row, baseline row) of every variant run beside the edem row,
-    then of every pair of ALSO_AGAINST run."""
-    base = rows["edem"]
-    if not base:
-        return []
-    return ([(f"{v} − edem", rows[v], base) for v in VARIANTS[1:] if rows[v]] +
-            [(f"{v} − {ref}", rows[v], rows[ref]) for v, ref in ALSO_AGAINST.items() if rows[v] and rows[ref]])
+    """(variant, row, baseline, baseline row) of every variant run beside
+    the edem row, then of every pair of ALSO_AGAINST run."""
+    against_edem = [(v, rows[v], "edem", rows["edem"]) for v in VARIANTS[1:] if rows[v] and rows["edem"]]
+    return against_edem + [(v, rows[v], ref, rows[ref]) for v, ref in ALSO_AGAINST.items() if rows[v] and rows[ref]]
 
 
 def spread_of(rows, key):
@@ -103,12 +100,12 @@ def material_section(data, material, out):
             command += f", adopted: {r['adopted_from']}"
         out.append(f"| {v}: {r['description']}{stopped} | " + " | ".join(cell(r['kpi'].get(k), f) for k, _, _, f in COLUMNS)
                    + f" | {wall} ({r['threads']} thr.) | {command} |")
-    for label, r, base in differences(rows):
+    for v, r, ref, base in differences(rows):
         diffs = []
         for k, _, _, f in COLUMNS:
             a, b = r["kpi"].get(k), base["kpi"].get(k)
             diffs.append("–" if a is None or b is None else signed(a - b, f))
-        out.append(f"| {label} | " + " | ".join(diffs) + " | | |")
+        out.append(f"| {v} − {ref} | " + " | ".join(diffs) + " | | |")
     spreads = {k: spread_of(spread_rows, k) for k, *_ in COLUMNS}
     if any(spreads.values()):
         n = max(s[3] for s in spreads.values() if s)
@@ -131,7 +128,7 @@ def material_section(data, material, out):
         out.append(f"| scheduling spread | " + " | ".join("not run" for _ in COLUMNS) +
                    f" | | `scripts/bulk_experiment.py run {material} nondet-K`, K = 1..10 |")
     out.append("")
-    if rows["edem"] and any(spreads.values()):
+    if differences(rows) and any(spreads.values()):
         n = max(s[3] for s in spreads.values() if s)
         # a range of few runs is narrower than that of ten: the verdict says so
         provisional = (f" **Provisional: from {n} of the {len(SPREAD)} runs**, whose max − min can only "
@@ -139,20 +136,25 @@ def material_section(data, material, out):
                        if n < len(SPREAD) else "")
         out.append("Verdict per convention (a difference from edem, or from the row named, beyond the scheduling "
                    f"runs' max − min is one thread scheduling alone does not move).{provisional}\n")
-        for label, r, base in differences(rows):
-            beyond = []
+        for v, r, ref, base in differences(rows):
+            beyond, unmeasured = [], False
             for k, name, unit, f in COLUMNS:
                 s = spreads.get(k)
                 a, b = r["kpi"].get(k), base["kpi"].get(k)
-                if s and a is not None and b is not None and abs(a - b) > s[2]:
+                if a is None or b is None:
+                    unmeasured = True
+                elif s and abs(a - b) > s[2]:
                     beyond.append(f"{name} ({signed(a - b, f)} against a spread of "
                                   f"{f.format(s[2])})")
-            stopped = bool(stop_reason(r))
+            # a stopped run has no end KPIs, and neither has its difference
+            # from a stopped baseline: the verdict names which stopped
+            stopped = [who for who, row in (("", r), (f"its baseline {ref} ", base)) if stop_reason(row)]
+            both = " both have" if stop_reason(base) else " it has"
             verdict = ("beyond the spread in " + ", ".join(beyond) if beyond
-                       else "within the scheduling spread in every KPI" + (" it has" if stopped else ""))
-            if stopped:
-                verdict = "stopped by its validity checks before the end, so it has no end KPIs; " + verdict
-            out.append(f"- **{label}**: " + verdict)
+                       else "within the scheduling spread in every KPI" + (both if unmeasured else ""))
+            for who in reversed(stopped):
+                verdict = f"{who}stopped by its validity checks before the end, so it has no end KPIs; " + verdict
+            out.append(f"- **{v} − {ref}**: " + verdict)
         out.append("")
 
 

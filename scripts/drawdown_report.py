@@ -57,7 +57,8 @@ def read_run(path, run_id=None):
     """Run `run_id` of the trace at `path` (None: its last) as a dict: its
     identity, its recorded wall time ("wall_ms", None when not recorded),
     its scene text and its final KPIs (name: (value, details)); None when
-    the trace has no such run. The one reader of a run for the scripts."""
+    the trace has no such run. bulk_experiment reads its rows with it; the
+    figures package has its own reader (figures/tracedb.py)."""
     with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as c:
         run = c.execute("SELECT id, scene_name, threads, mode, particle_count, duration, command_line, "
                         "build_version, build_compiler, build_flags, cpu_model, started_utc, ended_utc, status, "

@@ -91,6 +91,14 @@ def test_page_measures_a_two_change_variant_also_against_its_one_change_row(tmp)
     assert ("- **pfc-half-dt − edem**: beyond the spread in mass below (+0.50 against a spread of 0.40)"
             in text), text
     assert "- **pfc-half-dt − edem-half-dt**: within the scheduling spread in every KPI" in text, text
+    # a baseline its validity checks stopped has no end KPIs to differ from, and the verdict says so
+    data["pellets/edem-half-dt"] = row(None, 0.455, None, None, status="failed: step 9 (t = 1 s): why; advice")
+    text = page(tmp, data)
+    assert ("- **pfc-half-dt − edem-half-dt**: its baseline edem-half-dt stopped by its validity checks before the "
+            "end, so it has no end KPIs; within the scheduling spread in every KPI both have") in text, text
+    # the pair needs no edem row
+    del data["pellets/edem"]
+    assert "| pfc-half-dt − edem-half-dt | – | +0.000 | +0 | – | – | | |" in page(tmp, data)
 
 
 def test_page_shows_one_scheduling_run_as_a_value_not_a_spread(tmp):
