@@ -114,6 +114,9 @@ const char *dt_trace_path(const dt_trace *trace);
 
 /* Run ids in increasing order into *ids (malloc'd, caller frees). */
 int dt_trace_list_runs(dt_trace *trace, int64_t **ids, int *count, dt_error *err);
+/* The last run recorded with this command line (a study's label): 1 with
+** *run set, 0 when there is none, -1 on a read error. */
+int dt_trace_find_run_by_command(dt_trace *trace, const char *command_line, int64_t *run, dt_error *err);
 
 typedef struct dt_trace_run_info {
     int64_t id;

@@ -73,6 +73,11 @@ typedef struct calibration {
     study_run runs[MAX_RUNS];
     int run_count;
     bool trace_exists;                   /* false until the first run creates it */
+    /* The trace read-only, opened and checked once (a study's trace of
+    ** full runs is large, and each open checks its pages); the runs write
+    ** through connections of their own, and WAL shows each statement here
+    ** the last commit. NULL until first read. */
+    dt_trace *reader;
     dt_surface surface[DT_STUDY_MAX_TARGETS];
     dt_surface correction[DT_STUDY_MAX_TARGETS]; /* fine minus surface, fitted to the fine runs */
     dt_surface fine_plane[DT_STUDY_MAX_TARGETS]; /* the fine runs' KPIs alone (with a spacing) */
@@ -312,38 +317,31 @@ static double seconds_between(const char *start, const char *end)
     return difftime(timegm(&b), timegm(&a));
 }
 
+static dt_trace *reader_of(calibration *c, dt_error *err)
+{
+    if (!c->reader) c->reader = dt_trace_open(c->o->trace_path, err);
+    return c->reader;
+}
+
 /* The trace's run under this label: 1 found (info filled), 0 none, -1 error
 ** (also when the label's run was made from another scene: the study file
 ** or its scene changed under its trace in more than the description). */
-static int find_run(const calibration *c, const char *label, const dt_scene *scene, dt_trace_run_info *info,
+static int find_run(calibration *c, const char *label, const dt_scene *scene, dt_trace_run_info *info,
                     dt_error *err)
 {
     if (!c->trace_exists) return 0;
-    dt_trace *trace = dt_trace_open(c->o->trace_path, err);
-    if (!trace) return -1;
-    int64_t *ids = NULL;
-    int count = 0, found = 0;
-    int rc = dt_trace_list_runs(trace, &ids, &count, err);
-    for (int k = count - 1; rc == 0 && !found && k >= 0; k--) {
-        dt_trace_run_info candidate;
-        if ((rc = dt_trace_run_info_read(trace, ids[k], &candidate, err))) break;
-        if (candidate.command_line && strcmp(candidate.command_line, label) == 0) {
-            if (!dt_scene_texts_same_run(candidate.scene_text, scene->canonical_text)) {
-                rc = dt_fail(err, DT_ERR_INPUT,
-                             "%s: run %lld (\"%s\") was made from another scene than the study file gives "
-                             "now; run the study with --force to start again, or with another --trace",
-                             c->o->trace_path, (long long)candidate.id, label);
-                dt_trace_run_info_free(&candidate);
-                break;
-            }
-            *info = candidate;
-            found = 1;
-        } else
-            dt_trace_run_info_free(&candidate);
+    dt_trace *trace = reader_of(c, err);
+    int64_t id;
+    int found = trace ? dt_trace_find_run_by_command(trace, label, &id, err) : -1;
+    if (found <= 0 || dt_trace_run_info_read(trace, id, info, err)) return found <= 0 ? found : -1;
+    if (!dt_scene_texts_same_run(info->scene_text, scene->canonical_text)) {
+        dt_trace_run_info_free(info);
+        return dt_fail(err, DT_ERR_INPUT,
+                       "%s: run %lld (\"%s\") was made from another scene than the study file gives "
+                       "now; run the study with --force to start again, or with another --trace",
+                       c->o->trace_path, (long long)id, label);
     }
-    free(ids);
-    dt_trace_close(trace);
-    return rc ? -1 : found;
+    return 1;
 }
 
 static int run_new(calibration *c, study_run *r, const dt_scene *scene, const char *label, dt_error *err)
@@ -401,7 +399,7 @@ static double read_kpi(dt_trace *trace, int64_t run, const char *name, dt_error 
 
 static int measure(calibration *c, study_run *r, const dt_scene *scene, dt_error *err)
 {
-    dt_trace *trace = dt_trace_open(c->o->trace_path, err);
+    dt_trace *trace = reader_of(c, err);
     if (!trace) return -1;
     double mass = particle_mass(scene);
     for (int t = 0; t < c->study.target_count; t++) {
@@ -410,7 +408,6 @@ static int measure(calibration *c, study_run *r, const dt_scene *scene, dt_error
         if (err->code) break;
         r->kpi[t] = g->of_total_mass > 0 ? v / mass * g->of_total_mass : v;
     }
-    dt_trace_close(trace);
     if (err->code) return -1;
     r->objective = objective_of(&c->study, r->kpi);
     return 0;
@@ -446,7 +443,7 @@ static int perform(calibration *c, study_run *r, dt_error *err)
             snprintf(r->how, sizeof r->how, "resumed");
         }
         if (rc == 0) {
-            dt_trace *trace = dt_trace_open(c->o->trace_path, err);
+            dt_trace *trace = reader_of(c, err);
             rc = trace && dt_trace_run_info_read(trace, r->id, &info, err) == 0 ? 0 : -1;
             if (rc == 0) {
                 snprintf(r->status, sizeof r->status, "%s", info.status);
@@ -455,7 +452,6 @@ static int perform(calibration *c, study_run *r, dt_error *err)
                 if (info.wall_milliseconds >= 0) r->seconds = 1e-3 * (double)info.wall_milliseconds;
                 dt_trace_run_info_free(&info);
             }
-            dt_trace_close(trace);
         }
     } else if (rc == 0)
         rc = run_new(c, r, &scene, label, err);
@@ -740,6 +736,7 @@ int dt_calibrate(const dt_calibrate_options *o, FILE *report, dt_error *err)
         rc = dt_trace_store_report(o->trace_path, "calibrate", text, err);
     }
     free(text);
+    dt_trace_close(c->reader);
     free(c);
     return rc;
 }

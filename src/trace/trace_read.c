@@ -103,6 +103,12 @@ int dt_trace_list_runs(dt_trace *trace, int64_t **ids, int *count, dt_error *err
     return 0;
 }
 
+int dt_trace_find_run_by_command(dt_trace *trace, const char *command_line, int64_t *run, dt_error *err)
+{
+    return dt_store_row_int64s(&trace->store, "SELECT id FROM runs WHERE command_line = ?1 ORDER BY id DESC LIMIT 1",
+                               "finding a run by its command line", err, run, 1, "t", command_line);
+}
+
 static void copy_name(char *out, const char *in)
 {
     snprintf(out, DT_NAME_MAX, "%s", in);

@@ -198,6 +198,10 @@ static void a_study_holds_several_runs(void)
     int count;
     CHECK(dt_trace_list_runs(trace, &ids, &count, &err) == 0 && count == 3 && ids[2] == 3);
     free(ids);
+    /* a study finds its runs by their command line: the last one so named */
+    int64_t found = -1;
+    CHECK(dt_trace_find_run_by_command(trace, "test", &found, &err) == 1 && found == 3);
+    CHECK(dt_trace_find_run_by_command(trace, "tes", &found, &err) == 0 && found == 0);
     dt_trace_run_info info;
     CHECK(dt_trace_run_info_read(trace, 0, &info, &err) == 0 && info.id == 3);
     CHECK(info.integrator == DT_INTEGRATOR_VELOCITY_VERLET && info.hash_rows == 101);
