@@ -16,7 +16,7 @@ VARIANTS = ["edem", "pfc-scaled", "pfc", "pfc-half-dt", "edem-half-dt", "liggght
 ALSO_AGAINST = {"pfc-half-dt": "edem-half-dt"}
 SPREAD = [f"nondet-{k}" for k in range(1, 11)]
 COLUMNS = [("mass_lower_compartment.end", "mass below", "kg", "{:.2f}"),
-           ("voidage.before_opening", "voidage", "", "{:.3f}"),
+           ("voidage.before_opening", "voidage", "", "{:.4f}"),
            ("kinetic_energy_density.before_opening", "KE density", "J/m³", "{:.3g}"),
            ("angle_of_repose.top.mean", "θ_top", "°", "{:.1f}"),
            ("angle_of_repose.bottom.mean", "θ_bot", "°", "{:.1f}")]

@@ -39,11 +39,11 @@ def test_page_differences_spread_and_verdicts(tmp):
             # a run begun and not finished (no KPIs yet) is said so, without values
             "pellets/clamp": {"fingerprint": "x", "seconds": 10.0}}
     text = page(tmp, data)
-    assert "| liggghts − edem | +1.50 | +0.000 | +0 | +0.5 | +3.0 | | |" in text, text
-    assert "| scheduling: mean of 3 non-deterministic 2-thread runs | 26.00 | 0.456 | 0.002 | 30.0 | 32.0 | | |" \
+    assert "| liggghts − edem | +1.50 | +0.0000 | +0 | +0.5 | +3.0 | | |" in text, text
+    assert "| scheduling: mean of 3 non-deterministic 2-thread runs | 26.00 | 0.4560 | 0.002 | 30.0 | 32.0 | | |" \
         in text, text
-    assert "| scheduling: standard deviation | 0.20 | 0.000 | 0 | 1.0 | 1.0 | | |" in text, text
-    assert "| scheduling: max − min | 0.40 | 0.000 | 0 | 2.0 | 2.0 | | |" in text, text
+    assert "| scheduling: standard deviation | 0.20 | 0.0000 | 0 | 1.0 | 1.0 | | |" in text, text
+    assert "| scheduling: max − min | 0.40 | 0.0000 | 0 | 2.0 | 2.0 | | |" in text, text
     assert ("- **liggghts − edem**: beyond the spread in mass below (+1.50 against a spread of 0.40), "
             "θ_bot (+3.0 against a spread of 2.0)") in text, text
     assert "**Provisional: from 3 of the 10 runs**, whose max − min can only widen" in text, text
@@ -68,10 +68,10 @@ def test_page_a_stopped_run_is_not_within_the_spread(tmp):
             "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0), "pellets/nondet-2": row(26.2, 0.456, 31.0, 33.0)}
     text = page(tmp, data)
     assert ("| pfc: pfc **stopped by its validity checks at step 114240 (t = 2.2848 s): kinetic energy 19.6 J** "
-            "| – | 0.454 |") in text, text
-    assert "| pfc − edem | – | -0.002 | +0 | – | – | | |" in text, text
+            "| – | 0.4540 |") in text, text
+    assert "| pfc − edem | – | -0.0020 | +0 | – | – | | |" in text, text
     assert ("- **pfc − edem**: stopped by its validity checks before the end, so it has no end KPIs; beyond the "
-            "spread in voidage (-0.002 against a spread of 0.000)") in text, text
+            "spread in voidage (-0.0020 against a spread of 0.0000)") in text, text
     # with only the KPIs it has within the spread, it says so, and not "every KPI"
     data["pellets/pfc"] = dict(stopped, kpi=dict(stopped["kpi"], **{"voidage.before_opening": 0.456}))
     assert ("- **pfc − edem**: stopped by its validity checks before the end, so it has no end KPIs; within the "
@@ -83,11 +83,11 @@ def test_page_measures_a_two_change_variant_also_against_its_one_change_row(tmp)
     data = {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/pfc-half-dt": row(26.5, 0.455, 31.5, 30.0),
             "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0), "pellets/nondet-2": row(26.2, 0.456, 31.0, 33.0)}
     text = page(tmp, data)
-    assert "| pfc-half-dt − edem | +0.50 | -0.001 | +0 | +1.5 | -2.0 | | |" in text, text
+    assert "| pfc-half-dt − edem | +0.50 | -0.0010 | +0 | +1.5 | -2.0 | | |" in text, text
     assert "pfc-half-dt − edem-half-dt" not in text, text
     data["pellets/edem-half-dt"] = row(26.1, 0.455, 30.5, 31.5)
     text = page(tmp, data)
-    assert "| pfc-half-dt − edem-half-dt | +0.40 | +0.000 | +0 | +1.0 | -1.5 | | |" in text, text
+    assert "| pfc-half-dt − edem-half-dt | +0.40 | +0.0000 | +0 | +1.0 | -1.5 | | |" in text, text
     assert ("- **pfc-half-dt − edem**: beyond the spread in mass below (+0.50 against a spread of 0.40)"
             in text), text
     assert "- **pfc-half-dt − edem-half-dt**: within the scheduling spread in every KPI" in text, text
@@ -98,12 +98,12 @@ def test_page_measures_a_two_change_variant_also_against_its_one_change_row(tmp)
             "end, so it has no end KPIs; within the scheduling spread in every KPI both have") in text, text
     # the pair needs no edem row
     del data["pellets/edem"]
-    assert "| pfc-half-dt − edem-half-dt | – | +0.000 | +0 | – | – | | |" in page(tmp, data)
+    assert "| pfc-half-dt − edem-half-dt | – | +0.0000 | +0 | – | – | | |" in page(tmp, data)
 
 
 def test_page_shows_one_scheduling_run_as_a_value_not_a_spread(tmp):
     text = page(tmp, {"pellets/edem": row(26.0, 0.456, 30.0, 32.0), "pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0)})
-    assert ("| scheduling: the one non-deterministic 2-thread run so far (of 10) | 25.80 | 0.456 | 0.002 | 29.0 | "
+    assert ("| scheduling: the one non-deterministic 2-thread run so far (of 10) | 25.80 | 0.4560 | 0.002 | 29.0 | "
             "31.0 | | `scripts/bulk_experiment.py run pellets nondet-K`, K = 2..10 |") in text, text
     assert "Verdict per convention" not in text and "standard deviation" not in text, text
 
