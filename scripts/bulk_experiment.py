@@ -9,13 +9,16 @@ docs/results-bulk.md.
   adopt MATERIAL VARIANT TRACE@N       the row from run N of another trace (a
                                        calibration's trial), once a one-step run of
                                        the variant has recorded the same scene text
-  missing [MATERIAL ...]               every row the page still lacks, one after
+  missing [MATERIAL ...] [--only KINDS]
+                                       every row the page still lacks, one after
                                        the other: the source's rows (one thread), the
                                        scheduling runs of the materials in turn, the
-                                       rows that explain a difference; stopped, run
-                                       it again to go on (one at a time: two side by
-                                       side would take the same row; give each its
-                                       own material)
+                                       rows that explain a difference (KINDS: a
+                                       comma-separated choice of source, spread,
+                                       explaining); stopped, run it again to go on.
+                                       Two side by side take different rows: on two
+                                       cores, one with --only spread (two threads)
+                                       and one with --only source,explaining
   page                                 docs/results-bulk.md from the rows
 
 MATERIAL: pellets, ore. VARIANT:
@@ -295,32 +298,81 @@ def adopt(material, variant, source):
           ", ".join(f"{k} {v:.4g}" for k, v in row["kpi"].items() if v is not None), flush=True)
 
 
-def missing_rows(data, materials):
+KINDS = ("source", "spread", "explaining")
+
+
+def missing_rows(data, materials, kinds=KINDS):
     """(material, variant) of every row the page lists and `data` has not
     finished, in the order `missing` runs them: each material's rows the
     source's experiment has (edem first, the others measured against it),
     then the scheduling runs of the materials in turn, so that both spreads
     grow together and the page's verdicts firm up, then the rows that
     explain a difference (pfc and edem at half the step, liggghts' rules
-    one at a time)."""
+    one at a time); of these kinds, those `kinds` names."""
     import bulk_page  # noqa: E402  (scripts/bulk_page.py: the page's rows)
     done = {k for k, r in data.items() if "kpi" in r}
-    source = [(m, v) for m in materials for v in bulk_page.VARIANTS if v in SOURCE_ROWS]
-    spread = [(m, v) for v in bulk_page.SPREAD for m in materials]
-    explaining = [(m, v) for m in materials for v in bulk_page.VARIANTS if v not in SOURCE_ROWS]
-    return [(m, v) for m, v in source + spread + explaining
+    rows = {"source": [(m, v) for m in materials for v in bulk_page.VARIANTS if v in SOURCE_ROWS],
+            "spread": [(m, v) for v in bulk_page.SPREAD for m in materials],
+            "explaining": [(m, v) for m in materials for v in bulk_page.VARIANTS if v not in SOURCE_ROWS]}
+    return [(m, v) for kind in KINDS if kind in kinds for m, v in rows[kind]
             if (m, v) not in bulk_page.NOT_APPLICABLE and f"{m}/{v}" not in done]
+
+
+def claim(material, variant):
+    """The row's claim, an open file holding an exclusive lock on
+    out/bulk/MATERIAL-VARIANT.claim, or None when another process holds it.
+    The lock ends with the process that holds it, killed or not."""
+    os.makedirs(OUT, exist_ok=True)
+    held = open(os.path.join(OUT, f"{material}-{variant}.claim"), "w")
+    try:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        held.close()
+        return None
+    return held
+
+
+def next_missing(materials, kinds=KINDS):
+    """(material, variant, claim) of the first row missing_rows lists now
+    that no other process has claimed; None when there is none."""
+    for material, variant in missing_rows(load_data(), materials, kinds):
+        held = claim(material, variant)
+        if held:
+            return material, variant, held
+    return None
+
+
+def run_missing(materials, kinds):
+    """Every missing row, one at a time, the list made again before each
+    (a row another process finished, or a variant added since, counts),
+    each run under its claim: two of these side by side take different
+    rows."""
+    while (found := next_missing(materials, kinds)):
+        material, variant, held = found
+        with held:
+            run(material, variant, 1)
 
 
 def main(argv):
     if len(argv) >= 3 and argv[0] == "run":
         threads = int(argv[argv.index("--threads") + 1]) if "--threads" in argv else 2
-        run(argv[1], argv[2], threads)
+        held = claim(argv[1], argv[2])
+        if not held:
+            raise SystemExit(f"{argv[1]}/{argv[2]}: another process is running this row")
+        with held:
+            run(argv[1], argv[2], threads)
     elif len(argv) == 4 and argv[0] == "adopt":
         adopt(argv[1], argv[2], argv[3])
-    elif argv[:1] == ["missing"] and set(argv[1:]) <= {"pellets", "ore"}:
-        for material, variant in missing_rows(load_data(), argv[1:] or ["pellets", "ore"]):
-            run(material, variant, 1)
+    elif argv[:1] == ["missing"]:
+        words = argv[1:]
+        kinds = KINDS
+        if "--only" in words and words.index("--only") + 1 < len(words):
+            at = words.index("--only")
+            kinds = tuple(words[at + 1].split(","))
+            del words[at:at + 2]
+        if not set(words) <= {"pellets", "ore"} or not set(kinds) <= set(KINDS):
+            raise SystemExit(__doc__)
+        run_missing(words or ["pellets", "ore"], kinds)
     elif argv[:1] == ["page"]:
         import bulk_page  # noqa: E402  (scripts/bulk_page.py)
         bulk_page.write(load_data(), os.path.join(ROOT, "docs", "results-bulk.md"))

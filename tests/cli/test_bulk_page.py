@@ -195,6 +195,35 @@ def test_missing_runs_the_sources_rows_then_the_spreads_then_the_explaining_rows
     # 10 rows a material, less the ore's clamp, and 10 scheduling runs each, less the two done
     assert len(rows) == 2 * 10 - 1 + 2 * 10 - 2 and ("ore", "clamp") not in rows, rows
     assert bulk_experiment.missing_rows(data, ["ore"])[:2] == [("ore", "edem"), ("ore", "pfc-scaled")]
+    assert bulk_experiment.missing_rows(data, ["ore"], ("explaining",))[:2] == [("ore", "pfc-half-dt"),
+                                                                               ("ore", "edem-half-dt")]
+
+
+def test_missing_leaves_a_row_another_process_runs_to_it(tmp):
+    saved = bulk_experiment.OUT, bulk_experiment.DATA
+    bulk_experiment.OUT, bulk_experiment.DATA = tmp, os.path.join(tmp, "data.json")
+    try:
+        with open(bulk_experiment.DATA, "w") as f:
+            json.dump({"pellets/edem": row(26.0, 0.456, 30.0, 32.0)}, f)
+        # a claim is a lock on its own open file: a second open is another holder
+        other = bulk_experiment.claim("pellets", "nondet-1")
+        found = bulk_experiment.next_missing(["pellets"], ("spread",))
+        assert found[:2] == ("pellets", "nondet-2"), found
+        assert bulk_experiment.claim("pellets", "nondet-2") is None, "a claimed row was claimed twice"
+        found[2].close()
+        other.close()
+        # released (as a killed holder's lock is), the row is the next again
+        found = bulk_experiment.next_missing(["pellets"], ("spread",))
+        assert found[:2] == ("pellets", "nondet-1"), found
+        found[2].close()
+        # a row finished meanwhile drops out: the list is made again from the data
+        with open(bulk_experiment.DATA, "w") as f:
+            json.dump({"pellets/nondet-1": row(25.8, 0.456, 29.0, 31.0)}, f)
+        found = bulk_experiment.next_missing(["pellets"], ("spread",))
+        assert found[:2] == ("pellets", "nondet-2"), found
+        found[2].close()
+    finally:
+        bulk_experiment.OUT, bulk_experiment.DATA = saved
 
 
 if __name__ == "__main__":
