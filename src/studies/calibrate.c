@@ -433,25 +433,25 @@ static int perform(calibration *c, study_run *r, dt_error *err)
         ** for a resumed one it would count the time between its processes,
         ** and a resumption's clock has only its share: unknown (NaN). */
         r->seconds = info.resumed || interrupted ? NAN : seconds_between(info.started_utc, info.ended_utc);
-        dt_trace_run_info_free(&info);
         rc = 0;
         snprintf(r->how, sizeof r->how, "from trace");
         if (interrupted) {
+            /* the run's info as its resumption ends it: the status it
+            ** reached and the wall time with the resumption's share */
+            dt_trace_run_info_free(&info);
             dt_resume_options resume = {.quiet = true};
             uint64_t from;
             rc = dt_run_resume(c->o->trace_path, r->id, &resume, &from, err);
             snprintf(r->how, sizeof r->how, "resumed");
+            dt_trace *trace = rc == 0 ? reader_of(c, err) : NULL;
+            if (rc == 0) rc = trace && dt_trace_run_info_read(trace, r->id, &info, err) == 0 ? 0 : -1;
         }
         if (rc == 0) {
-            dt_trace *trace = reader_of(c, err);
-            rc = trace && dt_trace_run_info_read(trace, r->id, &info, err) == 0 ? 0 : -1;
-            if (rc == 0) {
-                snprintf(r->status, sizeof r->status, "%s", info.status);
-                /* the trace's own wall time, when it has one, is the run's
-                ** cost over every process that ran it */
-                if (info.wall_milliseconds >= 0) r->seconds = 1e-3 * (double)info.wall_milliseconds;
-                dt_trace_run_info_free(&info);
-            }
+            snprintf(r->status, sizeof r->status, "%s", info.status);
+            /* the trace's own wall time, when it has one, is the run's
+            ** cost over every process that ran it */
+            if (info.wall_milliseconds >= 0) r->seconds = 1e-3 * (double)info.wall_milliseconds;
+            dt_trace_run_info_free(&info);
         }
     } else if (rc == 0)
         rc = run_new(c, r, &scene, label, err);
