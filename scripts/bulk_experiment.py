@@ -366,7 +366,7 @@ def main(argv):
     elif argv[:1] == ["missing"]:
         words = argv[1:]
         kinds = KINDS
-        if "--only" in words and words.index("--only") + 1 < len(words):
+        if "--only" in words[:-1]:  # with its value after it
             at = words.index("--only")
             kinds = tuple(words[at + 1].split(","))
             del words[at:at + 2]
