@@ -152,7 +152,7 @@ const char *dt_check_name(dt_check_kind kind);
 typedef enum dt_rule_choice { DT_RULE_OF_CONVENTION = 0, DT_RULE_OFF, DT_RULE_ON } dt_rule_choice;
 
 typedef struct dt_rule_overrides {
-    dt_rule_choice displacement_history, limit_includes_damping, rotate_rolling;
+    dt_rule_choice displacement_history, limit_includes_damping, rotate_rolling, scaled_wall_rolling;
 } dt_rule_overrides;
 
 typedef struct dt_scene {

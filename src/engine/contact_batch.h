@@ -35,7 +35,7 @@ typedef struct dt_contact_batch {
     double overlap[DT_BATCH_LANES], r_eff[DT_BATCH_LANES], m_eff[DT_BATCH_LANES];
     double arm_i[DT_BATCH_LANES], arm_j[DT_BATCH_LANES];  /* lever arms, m (walls: arm_j 0) */
     double vx[DT_BATCH_LANES], vy[DT_BATCH_LANES], vz[DT_BATCH_LANES];  /* pair: v_i - v_j */
-    double wx[DT_BATCH_LANES], wy[DT_BATCH_LANES], wz[DT_BATCH_LANES];  /* pair: omega_i */
+    double wx[DT_BATCH_LANES], wy[DT_BATCH_LANES], wz[DT_BATCH_LANES];  /* pair: omega_i; wall: the bending rate */
     /* raw inputs of a particle pair only */
     double wjx[DT_BATCH_LANES], wjy[DT_BATCH_LANES], wjz[DT_BATCH_LANES];  /* omega_j */
     double ri[DT_BATCH_LANES], rj[DT_BATCH_LANES], mi[DT_BATCH_LANES], mj[DT_BATCH_LANES];

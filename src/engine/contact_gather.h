@@ -125,7 +125,17 @@ __attribute__((always_inline)) static inline bool dt_gather_wall(const dt_world 
     b->vx[l] = a->v[0] + arm * wi_n[0] - wall->velocity[0];
     b->vy[l] = a->v[1] + arm * wi_n[1] - wall->velocity[1];
     b->vz[l] = a->v[2] + arm * wi_n[2] - wall->velocity[2];
-    b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
+    /* The bending rate the rolling law reads. LIGGGHTS' surface model hands
+    ** its rolling model the wall contact's rate scaled to the contact point,
+    ** w (R - delta/2) / (R - delta), in that order of operations; a pair's
+    ** is w_i - w_j unscaled there too (docs/conventions.md). */
+    if (world->rules.scaled_wall_rolling) {
+        double inv_distance = 1.0 / (ri - overlap);
+        b->wx[l] = arm * wi[0] * inv_distance; b->wy[l] = arm * wi[1] * inv_distance;
+        b->wz[l] = arm * wi[2] * inv_distance;
+    } else {
+        b->wx[l] = wi[0]; b->wy[l] = wi[1]; b->wz[l] = wi[2];
+    }
     dt_gather_history(b, l, pw, k, rolling);
     return true;
 }

@@ -64,17 +64,22 @@ static void fill_pair_params(dt_pair_params *pp, const dt_scene *scene,
     }
 }
 
+/* A rule as the scene chose it: the convention row's, or set otherwise. */
+static bool chosen(dt_rule_choice choice, bool of_convention)
+{
+    return choice == DT_RULE_OF_CONVENTION ? of_convention : choice == DT_RULE_ON;
+}
+
 /* The scene's convention row with the single rules its convention_rules
 ** set otherwise. */
 static dt_convention_rules scene_rules(const dt_scene *scene)
 {
     dt_convention_rules rules = dt_convention_table[scene->convention];
     const dt_rule_overrides *o = &scene->convention_rules;
-    if (o->displacement_history != DT_RULE_OF_CONVENTION)
-        rules.displacement_history = o->displacement_history == DT_RULE_ON;
-    if (o->limit_includes_damping != DT_RULE_OF_CONVENTION)
-        rules.limit_includes_damping = o->limit_includes_damping == DT_RULE_ON;
-    if (o->rotate_rolling != DT_RULE_OF_CONVENTION) rules.rotate_rolling = o->rotate_rolling == DT_RULE_ON;
+    rules.displacement_history = chosen(o->displacement_history, rules.displacement_history);
+    rules.limit_includes_damping = chosen(o->limit_includes_damping, rules.limit_includes_damping);
+    rules.rotate_rolling = chosen(o->rotate_rolling, rules.rotate_rolling);
+    rules.scaled_wall_rolling = chosen(o->scaled_wall_rolling, rules.scaled_wall_rolling);
     return rules;
 }
 

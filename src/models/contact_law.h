@@ -40,7 +40,7 @@ typedef struct dt_contact_geometry {
     double r_eff;       /* R*, m */
     double m_eff;       /* m*, kg */
     double v_rel[3];    /* velocity of i relative to j at the contact point */
-    double w_rel[3];    /* omega_i - omega_j */
+    double w_rel[3];    /* omega_i - omega_j (a wall: omega_i, or scaled_wall_rolling's rate) */
 } dt_contact_geometry;
 
 typedef struct dt_contact_result {

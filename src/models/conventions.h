@@ -27,18 +27,21 @@ static const dt_convention_rules dt_convention_table[DT_CONVENTION_COUNT] = {
         .displacement_history = false,
         .limit_includes_damping = false,
         .rotate_rolling = true,
+        .scaled_wall_rolling = false,
     },
     [DT_CONVENTION_PFC] = {
         .damping_factor = 1.0,
         .displacement_history = false,
         .limit_includes_damping = false,
         .rotate_rolling = true,
+        .scaled_wall_rolling = false,
     },
     [DT_CONVENTION_LIGGGHTS] = {
         .damping_factor = SQRT_5_6,
         .displacement_history = true,
         .limit_includes_damping = true,
         .rotate_rolling = false,
+        .scaled_wall_rolling = true,
     },
 };
 

@@ -86,6 +86,12 @@ static void explain_rules(dt_convention from, dt_convention to, bool any_rolling
                 b->limit_includes_damping ? "|F_n| with damping" : "F_n^elastic", fb);
         notes++;
     }
+    if (any_rolling && a->scaled_wall_rolling != b->scaled_wall_rolling) {
+        fprintf(why, "  rolling on a wall: a wall contact bends at %s in %s and at %s in %s\n",
+                a->scaled_wall_rolling ? "w (R - delta/2)/(R - delta)" : "w", fa,
+                b->scaled_wall_rolling ? "w (R - delta/2)/(R - delta)" : "w", fb);
+        notes++;
+    }
     if (notes == 0) fputs("  nothing: the two conventions differ only in the damping factor\n", why);
 }
 

@@ -33,12 +33,12 @@ const char *const dt_model_names[DT_MODEL_COUNT] = {
 };
 
 const char *const dt_rule_names[DT_RULE_COUNT + 1] = {"displacement_history", "limit_includes_damping",
-                                                     "rotate_rolling", NULL};
+                                                     "rotate_rolling", "scaled_wall_rolling", NULL};
 
 dt_rule_choice *dt_rule_choice_of(dt_rule_overrides *o, int k)
 {
     dt_rule_choice *fields[DT_RULE_COUNT] = {&o->displacement_history, &o->limit_includes_damping,
-                                             &o->rotate_rolling};
+                                             &o->rotate_rolling, &o->scaled_wall_rolling};
     return fields[k];
 }
 

@@ -14,7 +14,7 @@
 
 extern const char *const dt_convention_names[DT_CONVENTION_COUNT];
 /* The keys of "convention_rules", in the order of dt_rule_overrides. */
-#define DT_RULE_COUNT 3
+#define DT_RULE_COUNT 4
 extern const char *const dt_rule_names[DT_RULE_COUNT + 1];
 /* The field of rule k (dt_rule_names[k]) in o. */
 dt_rule_choice *dt_rule_choice_of(dt_rule_overrides *o, int k);

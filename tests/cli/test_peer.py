@@ -72,6 +72,16 @@ def test_convert_explains_what_does_not_convert(tmp):
     assert "Coulomb limit: edem limits the spring to mu_s F_n^elastic, damping on top, liggghts limits the " \
            "spring to mu_s |F_n| with F_n including damping" in why, why
     assert "tangential history: edem keeps a force, liggghts a displacement" in why, why
+    # scene C's card has rolling resistance: the rolling rules, a wall's bending rate among them
+    c = json.load(open(scene("C-rolling-slope.json")))
+    rolling_card = os.path.join(tmp, "rolling-card.json")
+    json.dump({"materials": c["materials"], "interactions": c["interactions"]}, open(rolling_card, "w"))
+    _, why = convert(tmp, rolling_card, "edem", "liggghts", "lr.json")
+    assert "rolling: the limit mu_r R* F_n uses F_n^elastic in edem and |F_n| with damping in liggghts" in why, why
+    assert "rolling on a wall: a wall contact bends at w in edem and at w (R - delta/2)/(R - delta) in " \
+           "liggghts" in why, why
+    _, why = convert(tmp, rolling_card, "edem", "pfc", "pr.json")
+    assert "rolling" not in why, why
 
 
 def test_convert_carries_the_clamp(tmp):
@@ -214,6 +224,39 @@ def test_lammps_deck_runs_and_agrees(tmp):
     ours = max(demtrace_series(tmp, "hertz-e1", "liggghts", "interactions[0].restitution=0.5")["contact.normal_force"])
     assert abs(theirs - ours) <= 1e-12 * theirs, (theirs, ours)
     report(f"peak normal force: LAMMPS {theirs!r} N, demtrace liggghts {ours!r} N")
+
+
+def test_liggghts_wall_rolling_agrees(tmp):
+    """Scene C at mu_r = 0.2, where the sphere stops on the slope and its
+    rolling spring holds it: LIGGGHTS' angular velocity at every dump agrees
+    with demtrace's liggghts convention to 1e-12 of its peak (measured:
+    1e-15). Without scaled_wall_rolling (the wall contact bending at w, not
+    at LIGGGHTS' w (R - delta/2)/(R - delta)) it differs by 1e-4 of it."""
+    need_peer("liggghts")
+    folder = deck(tmp, "C-rolling-slope.json", "liggghts", "mu_r0.2")
+    run_peer("liggghts", folder)
+    peer = peer_series(tmp, folder, "liggghts")
+
+    def worst_difference(*sets):
+        out = os.path.join(tmp, f"c-{len(sets)}.csv")
+        args = ["run", scene("C-rolling-slope.json"), "--case", "mu_r0.2", "--set", "convention=liggghts",
+                "--no-trace", "--quiet", "--csv", out]
+        for s in sets:
+            args += ["--set", s]
+        run(*args)
+        own = read_csv(out)
+        at = {step: k for k, step in enumerate(own["step"])}
+        common = [(k, at[step]) for k, step in enumerate(peer["step"]) if step in at]
+        assert len(common) > 100, len(common)
+        return max(abs(peer["particle[0].omegay"][p] - own["particle[0].wy"][o]) for p, o in common)
+
+    peak = max(abs(w) for w in peer["particle[0].omegay"])
+    scaled = worst_difference()
+    unscaled = worst_difference('convention_rules={"scaled_wall_rolling": false}')
+    report(f"peak |omega_y| {peak:.6g} rad/s; worst difference from LIGGGHTS {scaled:.3g} with the rule, "
+           f"{unscaled:.3g} without")
+    assert scaled <= 1e-12 * peak, (scaled, peak)
+    assert unscaled > 1e-6 * peak, (unscaled, peak)
 
 
 def liggghts_report(tmp, scene_file, case, name):

@@ -187,12 +187,12 @@ def test_scene_b_tangential_spring_is_a_force_in_every_convention(tmp):
 
 # A reduced pellets box (Hertz-Mindlin, rolling resistance type C, e = 0.1)
 # in its first 0.06 s of settling: sliding, damped and rolling contacts on
-# the floor and between pellets, so that each of the three rules a
+# the floor and between pellets, so that each of the four rules a
 # convention sets moves the bits.
 SMALL_BED = ["--set", "drawdown.depth=0.025", "--set", "particles.generate.count=400",
              "--set", 'particles.generate.region={"min":[0,0,0.5],"max":[0.5,0.025,0.7]}',
              "--set", "duration=0.06"]
-RULES = ("displacement_history", "limit_includes_damping", "rotate_rolling")
+RULES = ("displacement_history", "limit_includes_damping", "rotate_rolling", "scaled_wall_rolling")
 
 
 def bed_hashes(tmp, name, convention, rules=None):
@@ -204,11 +204,12 @@ def bed_hashes(tmp, name, convention, rules=None):
 
 
 def test_convention_rules_one_at_a_time_compose_the_conventions(tmp):
-    # liggghts is edem with its three rules set otherwise, and the other way
+    # liggghts is edem with its four rules set otherwise, and the other way
     # round, to the bit at every step; each rule alone is a fourth law
     edem, liggghts = bed_hashes(tmp, "edem", "edem"), bed_hashes(tmp, "liggghts", "liggghts")
     assert len(edem) == 3001 and edem != liggghts
-    as_liggghts = {"displacement_history": True, "limit_includes_damping": True, "rotate_rolling": False}
+    as_liggghts = {"displacement_history": True, "limit_includes_damping": True, "rotate_rolling": False,
+                   "scaled_wall_rolling": True}
     assert bed_hashes(tmp, "edem-as-liggghts", "edem", as_liggghts) == liggghts
     assert bed_hashes(tmp, "liggghts-as-edem", "liggghts", {k: not v for k, v in as_liggghts.items()}) == edem
     # a rule set to what the convention has already changes nothing
@@ -219,7 +220,7 @@ def test_convention_rules_one_at_a_time_compose_the_conventions(tmp):
         first = next(k for k, (a, b) in enumerate(zip(singles[rule], edem)) if a != b)
         report(f"edem with liggghts' {rule}: first differs from edem at step {first}")
         assert singles[rule] not in (edem, liggghts), rule
-    assert len({tuple(h) for h in singles.values()}) == 3
+    assert len({tuple(h) for h in singles.values()}) == 4
     # the trace keeps the rules in the scene text, and a resume takes them
     info = run("info", os.path.join(tmp, "rotate_rolling.db"), cwd=tmp)[1]
     assert "edem convention with rotate_rolling off" in info, info

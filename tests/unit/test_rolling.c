@@ -3,6 +3,7 @@
 ** rigid-body solution d(omega)/dt = (5/7)(g/R)(sin(theta) - mu_r cos(theta))
 ** while mu_r < tan(theta), and no rotation otherwise.
 */
+#include "engine/contact_gather.h"
 #include "engine/world_impl.h"
 #include "fixtures.h"
 #include "harness.h"
@@ -111,5 +112,55 @@ static void moving_plane_drags_a_resting_sphere(void)
     dt_scene_free(&scene);
 }
 
+/* The bending rate a wall contact hands the rolling law: w itself, or
+** with scaled_wall_rolling (the liggghts convention) LIGGGHTS' rate at the
+** contact point, w (R - delta/2) / (R - delta). A sphere 10 um into the
+** plane, spinning at 2 rad/s about y. */
+static dt_contact_batch wall_lane;
+
+/* 0 and the lane's y rate and overlap, or -1 when the world or its lane
+** is not what the test sets up (the lane's x and z rates must be 0). */
+static int wall_bending_rate(dt_rule_choice scaled, double *rate, double *overlap)
+{
+    dt_scene scene;
+    rolling_scene(&scene, 0.1, 0.0, 1e9, DT_INTEGRATOR_VELOCITY_VERLET);
+    scene.particles[0].position[2] = 0.005 - 1e-5;
+    scene.particles[0].angular_velocity[1] = 2.0;
+    scene.convention_rules.scaled_wall_rolling = scaled;
+    dt_error err;
+    dt_world *w = dt_world_create(&scene, NULL, &err);
+    int rc = -1;
+    if (!w) printf("  %s\n", err.message);
+    if (w) {
+        dt_row_particle a = dt_load_row_particle(w, 0);
+        wall_lane.count = 0;
+        if (w->pw.count == 1 && dt_gather_wall(w, &a, 0, true, &wall_lane) && wall_lane.wx[0] == 0.0 &&
+            wall_lane.wz[0] == 0.0) {
+            *rate = wall_lane.wy[0];
+            *overlap = wall_lane.overlap[0];
+            rc = 0;
+        }
+        dt_world_destroy(w);
+    }
+    dt_scene_free(&scene);
+    return rc;
+}
+
+static void scaled_wall_rolling_bends_at_the_contact_point(void)
+{
+    double plain, off, scaled, overlap, unused, r = 0.005;
+    CHECK(wall_bending_rate(DT_RULE_OF_CONVENTION, &plain, &overlap) == 0);  /* edem: off */
+    CHECK(wall_bending_rate(DT_RULE_OFF, &off, &unused) == 0);
+    CHECK(wall_bending_rate(DT_RULE_ON, &scaled, &unused) == 0);
+    double expected = 2.0 * (r - 0.5 * overlap) / (r - overlap);
+    dt_test_report("overlap %.3g m: bending rate %.17g rad/s, scaled %.17g (w (R - d/2)/(R - d) = %.17g)",
+                   overlap, plain, scaled, expected);
+    CHECK(plain == 2.0 && off == 2.0);
+    CHECK_REL(overlap, 1e-5, 1e-9);
+    CHECK_REL(scaled, expected, 1e-15);
+    CHECK(scaled > plain);
+}
+
 DT_TESTS(DT_TEST(rolls_without_resistance), DT_TEST(rolls_with_resistance_below_tan_theta),
-         DT_TEST(held_when_resistance_exceeds_tan_theta), DT_TEST(moving_plane_drags_a_resting_sphere))
+         DT_TEST(held_when_resistance_exceeds_tan_theta), DT_TEST(moving_plane_drags_a_resting_sphere),
+         DT_TEST(scaled_wall_rolling_bends_at_the_contact_point))

@@ -471,10 +471,11 @@ static void errors_unknown_names(void)
                  "scene.json: convention_rules.displacement_history: expected true or false, got 1");
     EXPECT_ERROR(scene_with("'convention_rules': {'coulomb_limit': true},", NULL, NULL, NULL),
                  "scene.json: convention_rules.coulomb_limit: unknown key; expected one of "
-                 "displacement_history, limit_includes_damping, rotate_rolling");
+                 "displacement_history, limit_includes_damping, rotate_rolling, scaled_wall_rolling");
     EXPECT_ERROR(scene_with("'convention_rules': ['displacement_history'],", NULL, NULL, NULL),
                  "scene.json: convention_rules: expected an object of rules and true or false "
-                 "(displacement_history, limit_includes_damping, rotate_rolling), got an array of 1 element");
+                 "(displacement_history, limit_includes_damping, rotate_rolling, scaled_wall_rolling), got an array "
+                 "of 1 element");
     EXPECT_ERROR(scene_with(NULL, NULL, "{'materials': ['glass', 'glass'], 'model': 'jkr',"
                             " 'restitution': 0.5, 'friction': 0}", NULL),
                  "scene.json: interactions[0].model: unknown model \"jkr\"; expected one of "
