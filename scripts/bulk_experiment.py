@@ -33,10 +33,13 @@ MATERIAL: pellets, ore. VARIANT:
               difference is the unscaled damping's alone
   liggghts    the liggghts convention
   liggghts-history, liggghts-limit, liggghts-rolling
-              edem with one of liggghts' three rules (convention_rules:
+              edem with one of liggghts' rules (convention_rules:
               displacement_history on, limit_includes_damping on, rotate_rolling
               off): which of its differences moves the bulk result (the scene's
-              convention must be edem)
+              convention must be edem). The fourth, scaled_wall_rolling (a wall
+              contact's bending rate, 2026-12-18), has no row: the liggghts rows
+              were run before it and are to be run again with the history rule
+              docs/conventions.md names as not reproduced
   clamp       every interaction with clamp_normal_force (Hertz-Mindlin only)
   nondet-K    K = 1..10: two threads, --nondeterministic (thread-schedule order)
 

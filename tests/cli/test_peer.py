@@ -228,18 +228,24 @@ def test_lammps_deck_runs_and_agrees(tmp):
 
 def test_liggghts_wall_rolling_agrees(tmp):
     """Scene C at mu_r = 0.2, where the sphere stops on the slope and its
-    rolling spring holds it: LIGGGHTS' angular velocity at every dump agrees
-    with demtrace's liggghts convention to 1e-12 of its peak (measured:
-    1e-15). Without scaled_wall_rolling (the wall contact bending at w, not
-    at LIGGGHTS' w (R - delta/2)/(R - delta)) it differs by 1e-4 of it."""
+    rolling spring holds it, and at 0.1, where it rolls on the limit:
+    LIGGGHTS' angular velocity at every dump agrees with demtrace's liggghts
+    convention to 1e-12 of its peak (measured: 1e-15 and 3e-16). Without
+    scaled_wall_rolling (the wall contact bending at w, not at LIGGGHTS'
+    w (R - delta/2)/(R - delta)) it differs by 1e-4 and 8e-8 of it."""
     need_peer("liggghts")
-    folder = deck(tmp, "C-rolling-slope.json", "liggghts", "mu_r0.2")
+    for case, unscaled_at_least in (("mu_r0.2", 1e-6), ("mu_r0.1", 1e-9)):
+        wall_rolling_against_liggghts(tmp, case, unscaled_at_least)
+
+
+def wall_rolling_against_liggghts(tmp, case, unscaled_at_least):
+    folder = deck(tmp, "C-rolling-slope.json", "liggghts", case)
     run_peer("liggghts", folder)
     peer = peer_series(tmp, folder, "liggghts")
 
     def worst_difference(*sets):
-        out = os.path.join(tmp, f"c-{len(sets)}.csv")
-        args = ["run", scene("C-rolling-slope.json"), "--case", "mu_r0.2", "--set", "convention=liggghts",
+        out = os.path.join(tmp, f"c-{case}-{len(sets)}.csv")
+        args = ["run", scene("C-rolling-slope.json"), "--case", case, "--set", "convention=liggghts",
                 "--no-trace", "--quiet", "--csv", out]
         for s in sets:
             args += ["--set", s]
@@ -253,10 +259,35 @@ def test_liggghts_wall_rolling_agrees(tmp):
     peak = max(abs(w) for w in peer["particle[0].omegay"])
     scaled = worst_difference()
     unscaled = worst_difference('convention_rules={"scaled_wall_rolling": false}')
-    report(f"peak |omega_y| {peak:.6g} rad/s; worst difference from LIGGGHTS {scaled:.3g} with the rule, "
-           f"{unscaled:.3g} without")
-    assert scaled <= 1e-12 * peak, (scaled, peak)
-    assert unscaled > 1e-6 * peak, (unscaled, peak)
+    report(f"{case}: peak |omega_y| {peak:.6g} rad/s; worst difference from LIGGGHTS {scaled:.3g} with the "
+           f"rule, {unscaled:.3g} without")
+    assert scaled <= 1e-12 * peak, (case, scaled, peak)
+    assert unscaled > unscaled_at_least * peak, (case, unscaled, peak)
+
+
+def test_trace_against_liggghts_names_the_first_divergent_step(tmp):
+    """scripts/peer/trace-against-liggghts.py on the reduced draw-down at
+    mu_r = 0.8 (docs/conventions.md): every value agrees to rounding until
+    step 799, where pellets 18 and 19 touch again with the history LIGGGHTS
+    kept for them (the difference not reproduced); with scaled_wall_rolling
+    off the two part earlier, at step 478, on pellet 18 alone (it starts to
+    spin on a slide)."""
+    need_peer("liggghts")
+    rolling = ["--set", "interactions[0].rolling_friction=0.8", "--set", "interactions[1].rolling_friction=0.8"]
+
+    def trace(name, *sets):
+        proc = subprocess.run([sys.executable, os.path.join(SOURCE, "scripts", "peer", "trace-against-liggghts.py"),
+                               scene("D-drawdown-reduced.json"), "--steps", "1000", "--every", "250",
+                               "--work", os.path.join(tmp, name), *rolling, *sets],
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        found = re.search(r"first step beyond 1e-09: (\d+) .*\n((?:  particle .*\n)+)", proc.stdout)
+        assert found, proc.stdout
+        report(f"{name}: {found.group(0).strip()}")
+        return int(found.group(1)), [int(p) for p in re.findall(r"particle (\d+):", found.group(2))]
+
+    assert trace("liggghts") == (799, [18, 19])
+    assert trace("wall-rate-off", "--set", 'convention_rules={"scaled_wall_rolling": false}') == (478, [18])
 
 
 def liggghts_report(tmp, scene_file, case, name):

@@ -120,10 +120,11 @@ static dt_contact_batch wall_lane;
 
 /* 0 and the lane's y rate and overlap, or -1 when the world or its lane
 ** is not what the test sets up (the lane's x and z rates must be 0). */
-static int wall_bending_rate(dt_rule_choice scaled, double *rate, double *overlap)
+static int wall_bending_rate(dt_convention convention, dt_rule_choice scaled, double *rate, double *overlap)
 {
     dt_scene scene;
     rolling_scene(&scene, 0.1, 0.0, 1e9, DT_INTEGRATOR_VELOCITY_VERLET);
+    scene.convention = convention;
     scene.particles[0].position[2] = 0.005 - 1e-5;
     scene.particles[0].angular_velocity[1] = 2.0;
     scene.convention_rules.scaled_wall_rolling = scaled;
@@ -148,17 +149,20 @@ static int wall_bending_rate(dt_rule_choice scaled, double *rate, double *overla
 
 static void scaled_wall_rolling_bends_at_the_contact_point(void)
 {
-    double plain, off, scaled, overlap, unused, r = 0.005;
-    CHECK(wall_bending_rate(DT_RULE_OF_CONVENTION, &plain, &overlap) == 0);  /* edem: off */
-    CHECK(wall_bending_rate(DT_RULE_OFF, &off, &unused) == 0);
-    CHECK(wall_bending_rate(DT_RULE_ON, &scaled, &unused) == 0);
-    double expected = 2.0 * (r - 0.5 * overlap) / (r - overlap);
+    double plain, off, scaled, liggghts, liggghts_off, overlap, unused, r = 0.005;
+    CHECK(wall_bending_rate(DT_CONVENTION_EDEM, DT_RULE_OF_CONVENTION, &plain, &overlap) == 0);
+    CHECK(wall_bending_rate(DT_CONVENTION_EDEM, DT_RULE_OFF, &off, &unused) == 0);
+    CHECK(wall_bending_rate(DT_CONVENTION_EDEM, DT_RULE_ON, &scaled, &unused) == 0);
+    CHECK(wall_bending_rate(DT_CONVENTION_LIGGGHTS, DT_RULE_OF_CONVENTION, &liggghts, &unused) == 0);
+    CHECK(wall_bending_rate(DT_CONVENTION_LIGGGHTS, DT_RULE_OFF, &liggghts_off, &unused) == 0);
+    /* LIGGGHTS' bits: cr * omega * rinv, cr = R - delta/2, rinv = 1 / (R - delta) */
+    double expected = (r - 0.5 * overlap) * 2.0 * (1.0 / (r - overlap));
     dt_test_report("overlap %.3g m: bending rate %.17g rad/s, scaled %.17g (w (R - d/2)/(R - d) = %.17g)",
                    overlap, plain, scaled, expected);
-    CHECK(plain == 2.0 && off == 2.0);
+    CHECK(plain == 2.0 && off == 2.0 && liggghts_off == 2.0);  /* edem, and either with the rule off */
     CHECK_REL(overlap, 1e-5, 1e-9);
-    CHECK_REL(scaled, expected, 1e-15);
-    CHECK(scaled > plain);
+    CHECK(scaled == expected && liggghts == expected);         /* the rule on, and liggghts' own */
+    CHECK_REL(scaled, 2.0 * (1.0 + 0.5 * overlap / (r - overlap)), 1e-15);
 }
 
 DT_TESTS(DT_TEST(rolls_without_resistance), DT_TEST(rolls_with_resistance_below_tan_theta),
