@@ -357,7 +357,7 @@ def test_scene_c_report_with_liggghts_in_chromium(tmp):
     """The report of scene C (mu_r = 0.1, the liggghts convention) with the
     LIGGGHTS run of the same scene beside it (docs/peers.md, "Scene C's
     report"): the peer's series in the page's table agree with the run's
-    (|omega| at 0.8 s to 1e-6, measured 5e-8; the normal force at rest, the
+    (|omega| at 0.8 s to 1e-12, measured 0; the normal force at rest, the
     weight taken out of the dump's force, to 1e-6), the rolling figure draws
     both on the same axes, each figure is an inline PNG, and headless
     Chromium renders the page (exit 0, a PNG that is not blank)."""
@@ -375,7 +375,7 @@ def test_scene_c_report_with_liggghts_in_chromium(tmp):
     own = {name: [v for (v,) in rows(trace, "SELECT value FROM kpi_series WHERE name = ? ORDER BY step", name)]
            for name in ("particle[0].omega_deg",)}
     _, last_omega = peer_values("particle[0].omega_deg")
-    assert abs(last_omega - own["particle[0].omega_deg"][-1]) <= 1e-6 * last_omega, (last_omega, own)
+    assert abs(last_omega - own["particle[0].omega_deg"][-1]) <= 1e-12 * last_omega, (last_omega, own)
     # at rest on the plane before the tilt the contact carries the weight:
     # the dump's force less m g is the contact's (undamped at rest)
     series = read_csv(series_csv)
