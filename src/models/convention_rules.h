@@ -1,8 +1,10 @@
 /*
 ** The implementation details in which codes differ for the "same" model
 ** (docs/conventions.md): one row of models/conventions.h's table. The
-** contact law reads the first four at compile time; the wall contacts'
-** gather (engine/contact_gather.h) reads scaled_wall_rolling.
+** damping factor goes into the pair parameters (engine/world.c); the
+** contact law reads the three rules after it at compile time
+** (engine/contact_batch.c); the wall contacts' gather
+** (engine/contact_gather.h) reads scaled_wall_rolling.
 */
 #ifndef DT_MODELS_CONVENTION_RULES_H
 #define DT_MODELS_CONVENTION_RULES_H
