@@ -132,16 +132,23 @@ def relative(a, b):
 
 # ---- draw-down positions --------------------------------------------------
 
+def export_state(binary, trace, step, scratch):
+    """A demtrace trace step's state, one row per particle in id order:
+    {column name without its unit: text}, from export's exact CSV, written
+    to the file `scratch` and removed."""
+    demtrace(binary, "export", trace, "--step", str(step), "--output", scratch)
+    with open(scratch) as f:
+        rows = [{column_name(k): v for k, v in row.items()} for row in csv.DictReader(f)]
+    os.remove(scratch)
+    return rows
+
+
 def export_positions(binary, trace, step, out):
     """A demtrace trace step as a positions file (via export's exact CSV)."""
-    state = out + ".state.csv"
-    demtrace(binary, "export", trace, "--step", str(step), "--output", state)
-    with open(state) as f, open(out, "w") as g:
+    with open(out, "w") as g:
         g.write("# demtrace positions v1\n# x,y,z,radius in m, one particle per line\n")
-        for row in csv.DictReader(f):
-            row = {column_name(k): v for k, v in row.items()}
+        for row in export_state(binary, trace, step, out + ".state.csv"):
             g.write(f"{row['x']},{row['y']},{row['z']},{row['radius']}\n")
-    os.remove(state)
 
 
 def kpis(binary, positions, scene):

@@ -18,7 +18,6 @@ draw-down at mu_r = 0.8 (docs/conventions.md) was traced by
     --set interactions[0].rolling_friction=0.8 --set interactions[1].rolling_friction=0.8
 Standard library only; Debian's /usr/bin/python3."""
 import argparse
-import csv
 import os
 import re
 import shutil
@@ -94,14 +93,8 @@ def liggghts(folder, text, name):
 
 
 def demtrace_state(trace, step, work):
-    out = os.path.join(work, f"state-{step}.csv")
-    peerlib.demtrace(BINARY, "export", trace, "--step", str(step), "--output", out)
-    with open(out) as f:
-        rows = list(csv.reader(f))
-    names = [peerlib.column_name(h) for h in rows[0]]
-    at = [names.index(name) for name in FIELDS]
-    os.remove(out)
-    return {int(r[0]): [float(r[k]) for k in at] for r in rows[1:]}
+    rows = peerlib.export_state(BINARY, trace, step, os.path.join(work, f"state-{step}.csv"))
+    return {int(r["id"]): [float(r[name]) for name in FIELDS] for r in rows}
 
 
 def differences(ours, theirs):

@@ -175,10 +175,11 @@ def peer_series(tmp, folder, code):
     return read_csv(series_csv)
 
 
-def demtrace_series(tmp, case, convention, *sets):
-    """Scene A's case in demtrace under `convention`, with --set settings."""
+def demtrace_series(tmp, case, convention, *sets, scene_file="A-normal-collision.json"):
+    """A scene's case (scene A's by default) in demtrace under `convention`,
+    with --set settings."""
     out = os.path.join(tmp, f"demtrace-{len(os.listdir(tmp))}.csv")
-    args = ["run", scene("A-normal-collision.json"), "--case", case, "--set", f"convention={convention}",
+    args = ["run", scene(scene_file), "--case", case, "--set", f"convention={convention}",
             "--no-trace", "--quiet", "--csv", out]
     for s in sets:
         args += ["--set", s]
@@ -244,13 +245,7 @@ def wall_rolling_against_liggghts(tmp, case, unscaled_at_least):
     peer = peer_series(tmp, folder, "liggghts")
 
     def worst_difference(*sets):
-        out = os.path.join(tmp, f"c-{case}-{len(sets)}.csv")
-        args = ["run", scene("C-rolling-slope.json"), "--case", case, "--set", "convention=liggghts",
-                "--no-trace", "--quiet", "--csv", out]
-        for s in sets:
-            args += ["--set", s]
-        run(*args)
-        own = read_csv(out)
+        own = demtrace_series(tmp, case, "liggghts", *sets, scene_file="C-rolling-slope.json")
         at = {step: k for k, step in enumerate(own["step"])}
         common = [(k, at[step]) for k, step in enumerate(peer["step"]) if step in at]
         assert len(common) > 100, len(common)
